@@ -1,0 +1,1 @@
+# Benchmarks are added by their issues (csgc bench lives in the driver).

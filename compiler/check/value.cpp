@@ -1,0 +1,152 @@
+// value.cpp: describing, printing and comparing values.
+#include "compiler/check/value.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace csgc::check {
+
+Value Value::undef(SourceRange range) {
+  Value v;
+  v.range = range;
+  return v;
+}
+
+Value Value::fromBool(bool b, SourceRange range) {
+  Value v;
+  v.kind = Kind::Bool;
+  v.boolean = b;
+  v.range = range;
+  return v;
+}
+
+Value Value::fromNumber(Real x, SourceRange range) {
+  Value v;
+  v.kind = Kind::Number;
+  v.number = x;
+  v.range = range;
+  return v;
+}
+
+Value Value::fromString(std::string s, SourceRange range) {
+  Value v;
+  v.kind = Kind::String;
+  v.string = std::move(s);
+  v.range = range;
+  return v;
+}
+
+Value Value::fromVector(std::vector<Value> items, SourceRange range) {
+  Value v;
+  v.kind = Kind::Vector;
+  v.items = std::move(items);
+  v.range = range;
+  return v;
+}
+
+bool Value::isNumberVector(int n) const {
+  if (kind != Kind::Vector || (n >= 0 && items.size() != static_cast<size_t>(n)))
+    return false;
+  for (const Value &item : items)
+    if (!item.isNumber())
+      return false;
+  return true;
+}
+
+std::string describe(const Value &v) {
+  switch (v.kind) {
+  case Value::Kind::Undef: return "undef";
+  case Value::Kind::Bool: return "a boolean";
+  case Value::Kind::Number: return "a number";
+  case Value::Kind::String: return "a string";
+  case Value::Kind::Vector:
+    return v.items.empty() ? "an empty vector" : "a vector of " + std::to_string(v.items.size());
+  }
+  return "undef";
+}
+
+std::string describeForVector(const Value &v) {
+  if (v.isNumberVector() && !v.items.empty())
+    return std::to_string(v.items.size());
+  return describe(v);
+}
+
+std::string formatNumber(Real x) {
+  if (std::isnan(x))
+    return "nan";
+  if (std::isinf(x))
+    return x > 0 ? "inf" : "-inf";
+  // Messages quote what the user wrote, so print the shortest spelling that
+  // identifies the double nearest to the value, not 21 digits of noise.
+  double d = static_cast<double>(x);
+  char buf[64];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, d);
+    if (std::strtod(buf, nullptr) == d)
+      break;
+  }
+  std::string s = buf;
+  return s == "-0" ? "0" : s;
+}
+
+std::string formatValue(const Value &v) {
+  switch (v.kind) {
+  case Value::Kind::Undef: return "undef";
+  case Value::Kind::Bool: return v.boolean ? "true" : "false";
+  case Value::Kind::Number: return formatNumber(v.number);
+  case Value::Kind::String: return "\"" + v.string + "\"";
+  case Value::Kind::Vector: {
+    std::string out = "[";
+    for (size_t i = 0; i < v.items.size(); ++i) {
+      if (i)
+        out += ", ";
+      out += formatValue(v.items[i]);
+    }
+    return out + "]";
+  }
+  }
+  return "undef";
+}
+
+bool truthy(const Value &v) {
+  switch (v.kind) {
+  case Value::Kind::Undef: return false;
+  case Value::Kind::Bool: return v.boolean;
+  case Value::Kind::Number: return v.number != 0;
+  case Value::Kind::String: return !v.string.empty();
+  case Value::Kind::Vector: return !v.items.empty();
+  }
+  return false;
+}
+
+bool equalValues(const Value &a, const Value &b) {
+  if (a.kind != b.kind)
+    return false;
+  switch (a.kind) {
+  case Value::Kind::Undef: return true;
+  case Value::Kind::Bool: return a.boolean == b.boolean;
+  case Value::Kind::Number: return a.number == b.number;
+  case Value::Kind::String: return a.string == b.string;
+  case Value::Kind::Vector:
+    if (a.items.size() != b.items.size())
+      return false;
+    for (size_t i = 0; i < a.items.size(); ++i)
+      if (!equalValues(a.items[i], b.items[i]))
+        return false;
+    return true;
+  }
+  return false;
+}
+
+bool allFinite(const Value &v) {
+  if (v.kind == Value::Kind::Number)
+    return std::isfinite(v.number);
+  if (v.kind == Value::Kind::Vector)
+    for (const Value &item : v.items)
+      if (!allFinite(item))
+        return false;
+  return true;
+}
+
+} // namespace csgc::check

@@ -1,0 +1,55 @@
+// jit.h: the scene IR compiled to native ray-distance functions with LLVM.
+//
+// The code generator (codegen.cpp) emits, per scene, functions that call the
+// shared kernels (runtime/kernels, embedded as bitcode) with the scene's
+// parameters as constants; LLVM then inlines and specializes everything. The
+// result is either JIT-compiled into this process (compileScene, an ORC
+// LLJIT behind the C ABI table of runtime/csgc.h) or written to an object
+// file plus a C header (writeObject). No LLVM header is included here.
+#pragma once
+
+#include "compiler/ir/backend.h"
+#include "compiler/ir/scene_ir.h"
+
+#include <memory>
+#include <string>
+
+namespace csgc::jit {
+
+struct JitOptions {
+  bool fma = false;           // allow FMA contraction (off: IEEE as the interpreter)
+  std::string cpu = "native"; // an LLVM CPU name, or "native" (the host's, with its features)
+  std::string triple;         // empty: the host's (the JIT accepts only the host's)
+  int optLevel = 3;           // 0..3
+};
+
+// Compiles the scene; nullptr and *error on failure (host not supported, a
+// bad cpu or triple, an LLVM failure).
+std::unique_ptr<ir::Backend> compileScene(const ir::Scene &scene, const JitOptions &opt,
+                                          std::string *error);
+
+struct ObjectOptions {
+  std::string objectPath, headerPath;
+  std::string prefix = "scene"; // exported names: <prefix>_phi_f64, ...
+  bool f32 = true, f64 = true;
+  JitOptions jit;
+};
+
+// Writes an object file exporting <prefix>_{phi,hit,crossings,phi_packet,
+// hit_packet}_{f32,f64} (the csgc.h entry points without `self`) and a C
+// header declaring them. False and *error on failure.
+bool writeObject(const ir::Scene &scene, const ObjectOptions &opt, std::string *error);
+
+// The optimized LLVM IR / the target assembly of the scene's functions (for
+// `csgc compile --emit=ir|asm` and tests); empty and *error on failure.
+std::string emitLlvmIr(const ir::Scene &scene, const JitOptions &opt, std::string *error);
+std::string emitAsm(const ir::Scene &scene, const JitOptions &opt, std::string *error);
+
+// Packet widths the generated code uses for a CPU: 16/8 floats/doubles with
+// AVX-512, 8/4 with AVX2, else 4/2.
+struct PacketWidths {
+  int f32 = 4, f64 = 2;
+};
+PacketWidths packetWidths(const JitOptions &opt, std::string *error);
+
+} // namespace csgc::jit

@@ -1,0 +1,15 @@
+// lower.h: from the checked tree of solids to the flat scene IR.
+//
+// Transforms are pushed down to the leaves and folded where exact; unions are
+// flattened; empty solids are propagated; every node gets its conservative
+// box and its static span bound.
+#pragma once
+
+#include "compiler/check/solid_tree.h"
+#include "compiler/ir/scene_ir.h"
+
+namespace csgc {
+
+ir::Scene lowerScene(const check::CheckedScene &checked);
+
+} // namespace csgc

@@ -1,0 +1,40 @@
+// pipeline.h: the front half of the compiler as a list of passes.
+//
+//   source text -> parse -> check -> lower -> scene IR
+//
+// Every tool (check, query, dump, render, compile, repl, bench) enters here,
+// so they all see the same diagnostics and the same IR.
+#pragma once
+
+#include "compiler/check/checker.h"
+#include "compiler/check/solid_tree.h"
+#include "compiler/ir/scene_ir.h"
+#include "compiler/parse/ast.h"
+#include "compiler/source/diagnostics.h"
+
+#include <optional>
+#include <string>
+
+namespace csgc {
+
+// Reads a whole file; nullptr and *error on failure (missing, unreadable,
+// a directory, larger than kMaxSourceBytes).
+SourcePtr readSourceFile(const std::string &path, std::string *error);
+
+constexpr size_t kMaxSourceBytes = size_t(64) << 20;
+
+struct Compilation {
+  explicit Compilation(SourcePtr source) : source(source), diags(source) {}
+  SourcePtr source;
+  DiagnosticSink diags;
+  ast::File ast;
+  check::CheckedScene checked;
+  std::optional<ir::Scene> scene; // set when there were no errors
+};
+
+enum class StopAfter { Parse, Check, Lower };
+
+// Runs the passes in order, stopping at the first pass that reports errors.
+void compileSource(Compilation &c, StopAfter stop = StopAfter::Lower, const CheckOptions &options = {});
+
+} // namespace csgc

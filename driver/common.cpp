@@ -1,0 +1,50 @@
+// common.cpp: shared driver steps.
+#include "driver/common.h"
+
+#include "compiler/interp/interp_backend.h"
+#include "compiler/jit/jit.h"
+
+#include <cstdio>
+#include <unistd.h>
+
+namespace csgc::driver {
+
+bool stderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
+
+std::unique_ptr<Compilation> compileFile(const std::string &path, StopAfter stop,
+                                         const CheckOptions &options) {
+  std::string error;
+  SourcePtr source = readSourceFile(path, &error);
+  if (!source) {
+    std::fprintf(stderr, "csgc: error: %s\n", error.c_str());
+    return nullptr;
+  }
+  auto c = std::make_unique<Compilation>(source);
+  compileSource(*c, stop, options);
+  std::string text = c->diags.render(stderrIsTerminal());
+  std::fputs(text.c_str(), stderr);
+  return c;
+}
+
+bool parseEngine(const std::string &name, EngineKind *out) {
+  if (name == "jit")
+    *out = EngineKind::Jit;
+  else if (name == "interp")
+    *out = EngineKind::Interp;
+  else
+    return false;
+  return true;
+}
+
+std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind) {
+  if (kind == EngineKind::Jit) {
+    std::string error;
+    auto jit = jit::compileScene(scene, jit::JitOptions{}, &error);
+    if (jit)
+      return jit;
+    std::fprintf(stderr, "csgc: note: the JIT failed (%s); using the interpreter\n", error.c_str());
+  }
+  return makeInterpreterBackend(scene);
+}
+
+} // namespace csgc::driver

@@ -1,0 +1,30 @@
+// common.h: what every subcommand does first: read the file, run the
+// pipeline, print the diagnostics, and pick a backend.
+#pragma once
+
+#include "compiler/ir/backend.h"
+#include "compiler/pipeline/pipeline.h"
+
+#include <memory>
+#include <string>
+
+namespace csgc::driver {
+
+// Reads and compiles `path`; prints diagnostics (and read errors) on stderr.
+// Returns nullptr when the file cannot be read; check ->scene for success.
+std::unique_ptr<Compilation> compileFile(const std::string &path, StopAfter stop = StopAfter::Lower,
+                                         const CheckOptions &options = {});
+
+enum class EngineKind { Jit, Interp };
+
+// Parses "jit" / "interp".
+bool parseEngine(const std::string &name, EngineKind *out);
+
+// The backend for a scene: the JIT, or the interpreter. When the JIT cannot
+// serve this host or scene, falls back to the interpreter with a note on
+// stderr (that is always sound: both compute the same function).
+std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind);
+
+bool stderrIsTerminal();
+
+} // namespace csgc::driver

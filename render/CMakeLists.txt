@@ -1,0 +1,1 @@
+csgc_stage(csgc_render . PkgConfig::OIIO TBB::tbb fmt::fmt)

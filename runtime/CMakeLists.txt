@@ -1,0 +1,42 @@
+# The C ABI header and the shared numeric kernels (header-only).
+add_library(csgc_kernels INTERFACE)
+target_include_directories(csgc_kernels INTERFACE ${PROJECT_SOURCE_DIR})
+
+# The kernels as LLVM bitcode for the JIT (compiler/jit): clang++ compiles
+# kernels/bitcode.cpp at build time, once with FMA contraction off (the
+# default, IEEE as the interpreter computes) and once with it on (the JIT's
+# FMA mode); a cmake -P script turns each .bc, and csgc.h (which generated
+# object-file headers repeat), into a C++ byte array.
+find_program(CSGC_CLANGXX NAMES clang++-19 clang++ HINTS ${LLVM_TOOLS_BINARY_DIR} REQUIRED)
+set(bitcode_source ${CMAKE_CURRENT_SOURCE_DIR}/kernels/bitcode.cpp)
+file(GLOB kernel_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.h)
+set(embed_script ${CMAKE_CURRENT_SOURCE_DIR}/embed_bytes.cmake)
+set(embedded_sources)
+foreach(contract off fast)
+  set(bc ${CMAKE_CURRENT_BINARY_DIR}/kernels_${contract}.bc)
+  add_custom_command(OUTPUT ${bc}
+    COMMAND ${CSGC_CLANGXX} -std=c++20 -O2 -g0 -emit-llvm -c -ffp-contract=${contract}
+            -fno-math-errno -fno-exceptions -fno-rtti -fno-stack-protector
+            -I${PROJECT_SOURCE_DIR}
+            -MD -MF ${bc}.d ${bitcode_source} -o ${bc}
+    DEPENDS ${bitcode_source} ${kernel_headers}
+    DEPFILE ${bc}.d
+    COMMENT "Compiling the kernels to LLVM bitcode (fp-contract=${contract})"
+    VERBATIM)
+  set(cpp ${CMAKE_CURRENT_BINARY_DIR}/kernels_${contract}_bc.cpp)
+  add_custom_command(OUTPUT ${cpp}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${bc} -DOUTPUT=${cpp} -DSYMBOL=kKernelsBitcode_${contract}
+            -P ${embed_script}
+    DEPENDS ${bc} ${embed_script}
+    VERBATIM)
+  list(APPEND embedded_sources ${cpp})
+endforeach()
+set(header_cpp ${CMAKE_CURRENT_BINARY_DIR}/csgc_h_text.cpp)
+add_custom_command(OUTPUT ${header_cpp}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/csgc.h -DOUTPUT=${header_cpp}
+          -DSYMBOL=kCsgcHeaderText -P ${embed_script}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/csgc.h ${embed_script}
+  VERBATIM)
+list(APPEND embedded_sources ${header_cpp})
+# csgc::embedded::<SYMBOL>[] and <SYMBOL>Size, see embed_bytes.cmake.
+add_library(csgc_kernels_bitcode STATIC ${embedded_sources})

@@ -1,0 +1,120 @@
+// bitcode.cpp: the shared kernels as plain C functions, for the JIT.
+//
+// Not compiled into any library: the build runs clang++ on this file to make
+// LLVM bitcode (twice: FMA contraction off, and on for the FMA mode), embeds
+// the bitcode into the JIT, and the code generator calls these wrappers with
+// the scene's parameters as constants. Every wrapper only forwards to the
+// templates of kernels.h, so the JIT's numerics are the interpreter's.
+//
+// Plain scalar arguments and int32_t results (no bool, no references) keep
+// the generated calls trivial to emit; spans travel as untyped pointers to
+// Span<T> arrays that the generated code allocates on its stack.
+#include "runtime/kernels/kernels.h"
+
+using namespace csgc::kernels;
+
+namespace {
+
+// The crossings of a span list at or after tmin, in ascending order, with the
+// same "within the tolerance below tmin counts as tmin" rule as firstCrossing
+// (each span is asked on its own, so the rule is firstCrossing's exactly).
+// Infinite ends are not crossings.
+template <class T>
+int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32_t *tags,
+                     int32_t *entering) {
+  int32_t count = 0;
+  for (int32_t i = 0; i < n; ++i) {
+    int32_t tag = -1, enter = 0;
+    T t = firstCrossing(&s[i], 1, tmin, extent, &tag, &enter);
+    if (tag < 0)
+      continue;
+    ts[count] = t;
+    tags[count] = tag;
+    entering[count] = enter;
+    ++count;
+    if (enter && s[i].tag1 >= 0) { // the entry counted, so the exit after it does too
+      ts[count] = s[i].t1;
+      tags[count] = s[i].tag1;
+      entering[count] = 0;
+      ++count;
+    }
+  }
+  return count;
+}
+
+} // namespace
+
+#define CSGC_KERNELS(T, S)                                                                    \
+  extern "C" int32_t csgc_k_halfspace_##S(const T *o, const T *d, T nx, T ny, T nz, T s,      \
+                                          T *t0, T *t1) {                                     \
+    return halfSpaceInterval<T>(o, d, nx, ny, nz, s, *t0, *t1) ? 1 : 0;                       \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_sphere_##S(const T *o, const T *d, T cx, T cy, T cz, T r, T *t0,  \
+                                       T *t1) {                                               \
+    return sphereInterval<T>(o, d, cx, cy, cz, r, *t0, *t1) ? 1 : 0;                          \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_cone_##S(const T *o, const T *d, T ax, T ay, T az, T ux, T uy,    \
+                                     T uz, T cosA, T *t0, T *t1) {                            \
+    return coneInterval<T>(o, d, ax, ay, az, ux, uy, uz, cosA, *t0, *t1) ? 1 : 0;             \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_cylinder_##S(const T *o, const T *d, T px, T py, T pz, T ux,      \
+                                         T uy, T uz, T r, T *t0, T *t1) {                     \
+    return cylinderInterval<T>(o, d, px, py, pz, ux, uy, uz, r, *t0, *t1) ? 1 : 0;            \
+  }                                                                                           \
+  extern "C" void csgc_k_halfspace_normal_##S(const T *x, T nx, T ny, T nz, T *n) {           \
+    (void)x;                                                                                  \
+    halfSpaceNormal<T>(nx, ny, nz, n);                                                        \
+  }                                                                                           \
+  extern "C" void csgc_k_sphere_normal_##S(const T *x, T cx, T cy, T cz, T *n) {              \
+    sphereNormal<T>(x, cx, cy, cz, n);                                                        \
+  }                                                                                           \
+  extern "C" void csgc_k_cone_normal_##S(const T *x, T ax, T ay, T az, T ux, T uy, T uz,      \
+                                         T cosA, T *n) {                                      \
+    coneNormal<T>(x, ax, ay, az, ux, uy, uz, cosA, n);                                        \
+  }                                                                                           \
+  extern "C" void csgc_k_cylinder_normal_##S(const T *x, T px, T py, T pz, T ux, T uy, T uz,  \
+                                             T *n) {                                          \
+    cylinderNormal<T>(x, px, py, pz, ux, uy, uz, n);                                          \
+  }                                                                                           \
+  extern "C" void csgc_k_convex_begin_##S(void *s) { convexBegin<T>(*static_cast<Span<T> *>(s)); } \
+  extern "C" void csgc_k_convex_add_##S(void *s, T t0, T t1, int32_t tag) {                   \
+    convexAdd<T>(*static_cast<Span<T> *>(s), t0, t1, tag);                                    \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_convex_end_##S(const void *s, T extent) {                         \
+    return convexEnd<T>(*static_cast<const Span<T> *>(s), extent) ? 1 : 0;                    \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_union_##S(const void *a, int32_t na, const void *b, int32_t nb,   \
+                                      void *out, T extent) {                                  \
+    return spanUnion<T>(static_cast<const Span<T> *>(a), na, static_cast<const Span<T> *>(b), \
+                        nb, static_cast<Span<T> *>(out), extent);                             \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_intersection_##S(const void *a, int32_t na, const void *b,        \
+                                             int32_t nb, void *out, T extent) {               \
+    return spanIntersection<T>(static_cast<const Span<T> *>(a), na,                           \
+                               static_cast<const Span<T> *>(b), nb,                           \
+                               static_cast<Span<T> *>(out), extent);                          \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_difference_##S(const void *a, int32_t na, const void *b,          \
+                                           int32_t nb, void *out, T extent) {                 \
+    return spanDifference<T>(static_cast<const Span<T> *>(a), na,                             \
+                             static_cast<const Span<T> *>(b), nb,                             \
+                             static_cast<Span<T> *>(out), extent);                            \
+  }                                                                                           \
+  extern "C" T csgc_k_first_crossing_##S(const void *s, int32_t n, T tmin, T extent,          \
+                                         int32_t *tag, int32_t *entering) {                   \
+    return firstCrossing<T>(static_cast<const Span<T> *>(s), n, tmin, extent, tag, entering); \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_crossing_list_##S(const void *s, int32_t n, T tmin, T extent,     \
+                                              T *ts, int32_t *tags, int32_t *entering) {      \
+    return crossingList<T>(static_cast<const Span<T> *>(s), n, tmin, extent, ts, tags,        \
+                           entering);                                                         \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_misses_box_##S(const T *o, const T *d, T lox, T loy, T loz,       \
+                                           T hix, T hiy, T hiz) {                             \
+    const T lo[3] = {lox, loy, loz};                                                          \
+    const T hi[3] = {hix, hiy, hiz};                                                          \
+    return lineMissesBox<T>(o, d, lo, hi) ? 1 : 0;                                            \
+  }
+
+CSGC_KERNELS(double, f64)
+CSGC_KERNELS(float, f32)

@@ -1,0 +1,169 @@
+// spans.h: booleans on span lists, the first crossing and the box cull
+// (definitions of the declarations in kernels.h).
+//
+// Every boolean writes its result through `push`, which regularizes as it
+// goes: a span within the tolerance of zero length is dropped, and a span
+// that begins within the tolerance of the previous one's end is merged into
+// it. So outputs are sorted, disjoint, and separated by gaps above the
+// tolerance, whatever rounding did to the inputs.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace csgc::kernels {
+
+namespace detail {
+
+// Whether b (a start) lies at or before a (an end), or within the tolerance
+// after it: the gap between them is not solid-free space.
+template <class T> inline bool gapClosed(T a, T b, T extent) {
+  if (b <= a)
+    return true;
+  T m = maxOf(absOf(a), absOf(b));
+  return m < inf<T>() && b - a <= tolerance(m, extent);
+}
+
+// Ends taken from a subtracted child face the other way.
+inline int32_t flipTag(int32_t tag) { return tag < 0 ? tag : (tag ^ 1); }
+
+template <class T>
+inline int32_t push(Span<T> *out, int32_t n, T t0, int32_t tag0, T t1, int32_t tag1, T extent) {
+  if (spanShort(t0, t1, extent))
+    return n;
+  if (n > 0 && gapClosed(out[n - 1].t1, t0, extent)) {
+    if (t1 > out[n - 1].t1) {
+      out[n - 1].t1 = t1;
+      out[n - 1].tag1 = tag1;
+    }
+    return n;
+  }
+  out[n].t0 = t0;
+  out[n].tag0 = tag0;
+  out[n].t1 = t1;
+  out[n].tag1 = tag1;
+  return n + 1;
+}
+
+} // namespace detail
+
+template <class T>
+int32_t spanUnion(const Span<T> *a, int32_t na, const Span<T> *b, int32_t nb, Span<T> *out,
+                  T extent) {
+  int32_t i = 0, j = 0, n = 0;
+  // Merge by start; push() joins whatever overlaps or nearly touches.
+  while (i < na || j < nb) {
+    bool takeA = j >= nb || (i < na && a[i].t0 <= b[j].t0);
+    const Span<T> &s = takeA ? a[i++] : b[j++];
+    n = detail::push(out, n, s.t0, s.tag0, s.t1, s.tag1, extent);
+  }
+  return n;
+}
+
+template <class T>
+int32_t spanIntersection(const Span<T> *a, int32_t na, const Span<T> *b, int32_t nb,
+                         Span<T> *out, T extent) {
+  int32_t i = 0, j = 0, n = 0;
+  while (i < na && j < nb) {
+    bool aStarts = a[i].t0 >= b[j].t0; // the later start bounds the overlap
+    T t0 = aStarts ? a[i].t0 : b[j].t0;
+    int32_t tag0 = aStarts ? a[i].tag0 : b[j].tag0;
+    bool aEnds = a[i].t1 <= b[j].t1;
+    T t1 = aEnds ? a[i].t1 : b[j].t1;
+    int32_t tag1 = aEnds ? a[i].tag1 : b[j].tag1;
+    if (t0 < t1)
+      n = detail::push(out, n, t0, tag0, t1, tag1, extent);
+    // The span that ends first can meet nothing further in the other list.
+    if (aEnds)
+      ++i;
+    else
+      ++j;
+  }
+  return n;
+}
+
+template <class T>
+int32_t spanDifference(const Span<T> *a, int32_t na, const Span<T> *b, int32_t nb,
+                       Span<T> *out, T extent) {
+  int32_t j = 0, n = 0;
+  for (int32_t i = 0; i < na; ++i) {
+    T t0 = a[i].t0, t1 = a[i].t1;
+    int32_t tag0 = a[i].tag0, tag1 = a[i].tag1;
+    // b spans wholly before this a span are before every later one too.
+    while (j < nb && b[j].t1 < t0)
+      ++j;
+    bool left = true; // whether [t0, t1] still has something to keep
+    for (int32_t k = j; k < nb && b[k].t0 <= t1; ++k) {
+      if (b[k].t0 > t0)
+        n = detail::push(out, n, t0, tag0, b[k].t0, detail::flipTag(b[k].tag0), extent);
+      if (b[k].t1 >= t1) {
+        left = false;
+        break;
+      }
+      if (b[k].t1 > t0) {
+        t0 = b[k].t1;
+        tag0 = detail::flipTag(b[k].tag1);
+      }
+    }
+    if (left)
+      n = detail::push(out, n, t0, tag0, t1, tag1, extent);
+  }
+  return n;
+}
+
+template <class T>
+T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
+                int32_t *entering) {
+  const T inf = detail::inf<T>();
+  T limit = tmin - tolerance(tmin, extent);
+  for (int32_t i = 0; i < n; ++i) {
+    if (s[i].t0 >= limit && s[i].t0 > -inf) {
+      *tag = s[i].tag0;
+      *entering = 1;
+      return detail::maxOf(s[i].t0, tmin);
+    }
+    if (s[i].t1 >= limit && s[i].t1 < inf) {
+      *tag = s[i].tag1;
+      *entering = 0;
+      return detail::maxOf(s[i].t1, tmin);
+    }
+    if (s[i].t1 >= limit) // an end at +inf: nothing further
+      break;
+  }
+  *tag = -1;
+  *entering = 0;
+  return inf;
+}
+
+// Slabs over the whole line (t in R). A zero direction component (+0 or -0)
+// is decided by the origin alone, so 0 * inf never arises; otherwise the
+// slab ends are divided rather than multiplied by a reciprocal, because a
+// subnormal component's reciprocal overflows and an origin on the slab plane
+// would then give 0 * inf = NaN. The final test allows pbrt's 2 gamma(3) of
+// relative slack, so rounding never culls a box the line really meets.
+template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3]) {
+  const T inf = detail::inf<T>();
+  T tNear = -inf, tFar = inf;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0) {
+      if (o[k] < lo[k] || o[k] > hi[k])
+        return true;
+      continue;
+    }
+    T ta = (lo[k] - o[k]) / d[k], tb = (hi[k] - o[k]) / d[k];
+    bool pos = d[k] > 0;
+    T near = pos ? ta : tb, far = pos ? tb : ta;
+    tNear = detail::maxOf(tNear, near);
+    tFar = detail::minOf(tFar, far);
+  }
+  if (tNear <= tFar)
+    return false;
+  const T u = std::numeric_limits<T>::epsilon() / 2;
+  const T gamma3 = 3 * u / (1 - 3 * u);
+  T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
+  // An infinite end here means an empty or unreachable slab: a true miss.
+  return !(m < inf) || tNear - tFar > 2 * gamma3 * m;
+}
+
+} // namespace csgc::kernels

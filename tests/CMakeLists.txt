@@ -1,0 +1,15 @@
+# One Catch2 executable (tests/unit/*.cpp) plus the file-driven language tests.
+file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(csgc_tests ${unit_sources})
+target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_render Catch2::Catch2 fmt::fmt)
+target_compile_definitions(csgc_tests PRIVATE CSGC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSGC_BINARY="$<TARGET_FILE:csgc>")
+add_dependencies(csgc_tests csgc)
+include(Catch)
+catch_discover_tests(csgc_tests)
+
+# Language tests: every tests/lang/**/*.csg, checked by tests/lang/run.py.
+file(GLOB_RECURSE lang_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lang/*.csg)
+foreach(t ${lang_tests})
+  file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR}/lang ${t})
+  add_test(NAME lang/${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/lang/run.py $<TARGET_FILE:csgc> ${t})
+endforeach()
