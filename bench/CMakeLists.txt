@@ -1,1 +1,9 @@
-# Benchmarks are added by their issues (csgc bench lives in the driver).
+# `csgc bench`: ray sets, methods, timings and reports (bench/*.cpp), linked
+# into the driver from here so the driver's own list stays as it is.
+csgc_stage(csgc_bench . csgc_pipeline csgc_interp csgc_jit TBB::tbb fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(csgc PRIVATE csgc_bench)
+target_compile_definitions(csgc PRIVATE CSGC_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plot_bench.py")
+
+# csgc_jit_bench FILE.csg [rays]: the JIT's compile latency and ray rates.
+add_executable(csgc_jit_bench jit/jit_bench.cpp)
+target_link_libraries(csgc_jit_bench PRIVATE csgc_pipeline csgc_interp csgc_jit)

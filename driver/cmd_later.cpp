@@ -2,8 +2,4 @@
 #include "driver/commands.h"
 
 namespace csgc::driver {
-Command addRender(CLI::App &) { return {}; }
-Command addCompile(CLI::App &) { return {}; }
-Command addRepl(CLI::App &) { return {}; }
-Command addBench(CLI::App &) { return {}; }
 } // namespace csgc::driver

@@ -69,7 +69,8 @@ struct RenderStats {
 // rays_per_second, ...), each ending in a newline.
 std::string formatStats(const RenderStats &stats);
 
-// One progress line for a terminal: "\r[=====     ]  45% eta 3.2s".
+// One progress line for a terminal: "\r[=====     ]  45% eta 3.2s"; at fraction 1
+// "\r[...] 100% 4.1s" (the caller ends the line).
 std::string formatProgress(double fraction, double elapsedSeconds, int barWidth = 30);
 
 // In-memory result. rgb is linear (not sRGB-encoded), row-major from the top

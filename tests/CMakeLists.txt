@@ -13,3 +13,8 @@ foreach(t ${lang_tests})
   file(RELATIVE_PATH name ${CMAKE_CURRENT_SOURCE_DIR}/lang ${t})
   add_test(NAME lang/${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/lang/run.py $<TARGET_FILE:csgc> ${t})
 endforeach()
+add_subdirectory(openscad)
+
+# The REPL: its library in the unit tests, and its transcripts.
+target_link_libraries(csgc_tests PRIVATE csgc_repl)
+add_subdirectory(repl)

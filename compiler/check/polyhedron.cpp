@@ -2,6 +2,7 @@
 #include "compiler/check/polyhedron.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -139,7 +140,10 @@ std::vector<int> weldPoints(const std::vector<Vec3> &pts, Real tol) {
 std::optional<CheckedPolyhedron> checkPolyhedron(const Value &pointsValue, const Value &facesValue,
                                                  std::string_view facesName, DiagnosticSink &diags) {
   auto points = readPoints(pointsValue, diags);
-  auto rawFaces = readFaces(facesValue, facesName, points ? points->size() : SIZE_MAX, diags);
+  // Indices are checked against the points as written, even when a point
+  // itself was malformed, so both mistakes are reported in one run.
+  size_t pointCount = pointsValue.isVector() ? pointsValue.items.size() : SIZE_MAX;
+  auto rawFaces = readFaces(facesValue, facesName, pointCount, diags);
   if (!points || !rawFaces)
     return std::nullopt;
   const std::vector<Vec3> &pts = *points;
@@ -189,16 +193,12 @@ std::optional<CheckedPolyhedron> checkPolyhedron(const Value &pointsValue, const
   }
 
   // Step 3: planar faces.
-  bool ok = true;
   for (const Face &face : faces)
     for (int v : face.vertices)
       if (std::fabs(dot(face.normal, sub(pts[v], face.centroid))) > tol) {
         diags.error(face.range, "polyhedron face " + std::to_string(face.index) + " is not planar");
-        ok = false;
-        break;
+        return std::nullopt; // one bent point usually bends several faces: report the first
       }
-  if (!ok)
-    return std::nullopt;
 
   // Step 4: a closed surface: every edge shared by exactly two faces.
   std::map<std::pair<int, int>, std::vector<int>> edgeFaces; // edge -> indices into `faces`

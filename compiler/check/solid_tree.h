@@ -68,6 +68,10 @@ struct Solid {
   std::vector<Vec3> points;
   std::vector<std::vector<int>> faces;
 
+  // OpenSCAD's facet settings ($fn, $fa, $fs) in effect at this node: the
+  // geometry is exact and ignores them; kept for tools that mimic OpenSCAD.
+  Real fn = 0, fa = 12, fs = 2;
+
   // Transform: worldFromChild (as multmatrix/translate/... give it)
   Affine matrix{{{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}}};
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 namespace csgc::check {
 
@@ -81,6 +82,10 @@ std::string formatNumber(Real x) {
   // identifies the double nearest to the value, not 21 digits of noise.
   double d = static_cast<double>(x);
   char buf[64];
+  if (d == std::floor(d) && std::fabs(d) < 1e15) { // integers as integers, never 1.2e+02
+    std::snprintf(buf, sizeof buf, "%.0f", d);
+    return std::string(buf) == "-0" ? "0" : buf;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, d);
     if (std::strtod(buf, nullptr) == d)
@@ -140,8 +145,10 @@ bool equalValues(const Value &a, const Value &b) {
 }
 
 bool allFinite(const Value &v) {
+  // Numbers end up in doubles (or floats) in the engines: a value past the
+  // double range is as unusable as an infinity, even if long double holds it.
   if (v.kind == Value::Kind::Number)
-    return std::isfinite(v.number);
+    return std::isfinite(v.number) && std::fabs(v.number) <= std::numeric_limits<double>::max();
   if (v.kind == Value::Kind::Vector)
     for (const Value &item : v.items)
       if (!allFinite(item))

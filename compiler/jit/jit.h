@@ -25,7 +25,7 @@ struct JitOptions {
 
 // Compiles the scene; nullptr and *error on failure (host not supported, a
 // bad cpu or triple, an LLVM failure).
-std::unique_ptr<ir::Backend> compileScene(const ir::Scene &scene, const JitOptions &opt,
+std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt,
                                           std::string *error);
 
 struct ObjectOptions {

@@ -26,6 +26,7 @@ enum class ExprKind {
   Unary,    // -x, +x, !x
   Binary,   // x op y
   Ternary,  // c ? a : b
+  Index,    // v[i]: operands[0] indexed by operands[1]
   Error,    // placeholder after a syntax error (never reaches the checker)
 };
 

@@ -106,6 +106,9 @@ Token Lexer::make(TokenKind kind, uint32_t begin) {
   return t;
 }
 
+/// comment       = line_comment | block_comment ;
+/// line_comment  = "//" { any_byte - newline } ;
+/// block_comment = "/*" { any_byte } "*/" ;
 void Lexer::skipWhitespaceAndComments() {
   while (!atEnd()) {
     const char c = peek();
@@ -177,6 +180,8 @@ Token Lexer::next() {
   }
 }
 
+/// number   = ( digits [ "." { digit } ] | "." digits ) [ exponent ] ;
+/// exponent = ( "e" | "E" ) [ "+" | "-" ] digits ;
 Token Lexer::lexNumber(uint32_t begin) {
   while (isDigit(peek()))
     ++pos_;
@@ -216,6 +221,7 @@ Token Lexer::lexNumber(uint32_t begin) {
   return t;
 }
 
+/// ident = ( letter | "_" | "$" ( letter | digit | "_" ) ) { letter | digit | "_" } ;
 Token Lexer::lexIdent(uint32_t begin) {
   ++pos_; // the first character ($ or a letter), checked by startsToken
   while (isIdentChar(peek()))
@@ -230,6 +236,8 @@ Token Lexer::lexIdent(uint32_t begin) {
   return t;
 }
 
+/// string = '"' { string_byte | escape } '"' ;
+/// escape = "\" ( '"' | "\" | "n" | "t" | "r" ) ;
 Token Lexer::lexString(uint32_t begin) {
   ++pos_; // opening quote
   while (!atEnd() && peek() != '"' && peek() != '\n') {
@@ -257,6 +265,7 @@ Token Lexer::lexString(uint32_t begin) {
   return make(TokenKind::String, begin);
 }
 
+// Any byte that cannot start a token: one error for the whole run.
 Token Lexer::lexBadBytes(uint32_t begin) {
   while (!atEnd() && !startsToken(text_, pos_))
     ++pos_;

@@ -35,7 +35,7 @@ enum class TokenKind : uint8_t {
   Question, // ?
   Colon,    // :
 
-  Plus,    // +  (also nothing else)
+  Plus,    // +
   Minus,   // -
   Star,    // *  (multiply, or the disable modifier at a statement start)
   Slash,   // /

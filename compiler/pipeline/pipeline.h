@@ -10,6 +10,7 @@
 #include "compiler/check/solid_tree.h"
 #include "compiler/ir/scene_ir.h"
 #include "compiler/parse/ast.h"
+#include "compiler/parse/parser.h" // kMaxSourceBytes
 #include "compiler/source/diagnostics.h"
 
 #include <optional>
@@ -20,8 +21,6 @@ namespace csgc {
 // Reads a whole file; nullptr and *error on failure (missing, unreadable,
 // a directory, larger than kMaxSourceBytes).
 SourcePtr readSourceFile(const std::string &path, std::string *error);
-
-constexpr size_t kMaxSourceBytes = size_t(64) << 20;
 
 struct Compilation {
   explicit Compilation(SourcePtr source) : source(source), diags(source) {}

@@ -11,33 +11,33 @@
 // Span<T> arrays that the generated code allocates on its stack.
 #include "runtime/kernels/kernels.h"
 
+#include <cmath>
+#include <limits>
+
 using namespace csgc::kernels;
 
 namespace {
 
-// The crossings of a span list at or after tmin, in ascending order, with the
-// same "within the tolerance below tmin counts as tmin" rule as firstCrossing
-// (each span is asked on its own, so the rule is firstCrossing's exactly).
-// Infinite ends are not crossings.
+// The crossings of a span list at or after tmin, in ascending order: ends
+// within the tolerance below tmin count and are reported as tmin (the rule of
+// firstCrossing, and the interpreter's); infinite ends are not crossings.
 template <class T>
 int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32_t *tags,
                      int32_t *entering) {
+  const T inf = std::numeric_limits<T>::infinity();
+  const T limit = tmin - tolerance(tmin, extent);
   int32_t count = 0;
-  for (int32_t i = 0; i < n; ++i) {
-    int32_t tag = -1, enter = 0;
-    T t = firstCrossing(&s[i], 1, tmin, extent, &tag, &enter);
-    if (tag < 0)
-      continue;
-    ts[count] = t;
+  auto add = [&](T t, int32_t tag, int32_t enter) {
+    if (!(t >= limit) || !(std::fabs(t) < inf) || tag < 0)
+      return;
+    ts[count] = t > tmin ? t : tmin;
     tags[count] = tag;
     entering[count] = enter;
     ++count;
-    if (enter && s[i].tag1 >= 0) { // the entry counted, so the exit after it does too
-      ts[count] = s[i].t1;
-      tags[count] = s[i].tag1;
-      entering[count] = 0;
-      ++count;
-    }
+  };
+  for (int32_t i = 0; i < n; ++i) {
+    add(s[i].t0, s[i].tag0, 1);
+    add(s[i].t1, s[i].tag1, 0);
   }
   return count;
 }

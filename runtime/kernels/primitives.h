@@ -158,12 +158,39 @@ bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz
                   T &t0, T &t1) {
   const T u[3] = {ux, uy, uz};
   const T inf = detail::inf<T>();
+  // Wald's trick (Ray Tracing Gems II ch. 34): restart the line at its point
+  // closest to the apex, so the coefficients below, which cancel down to
+  // the squared distance from the surface, are not formed from the far
+  // origin's large terms; tc is added back to every root.
   T del[3] = {o[0] - ax, o[1] - ay, o[2] - az};
-  T h2 = cosA * cosA;
+  const T tc = -detail::dot3(del, d) / detail::dot3(d, d);
+  for (int k = 0; k < 3; ++k)
+    del[k] += tc * d[k];
+  // Eberly's coefficients, c2 = (u.d)^2 - cos^2 |d|^2 and so on, written
+  // through the parts of d and del perpendicular to the axis and with
+  // sin^2 = (1 - cos)(1 + cos): formed directly, 1 - cos^2 loses
+  // log2(1 / sin^2) bits for narrow cones, as 1 - (d.u)^2 does for cylinders.
   T hD = detail::dot3(u, del), hV = detail::dot3(u, d);
-  T c2 = hV * hV - h2 * detail::dot3(d, d);
-  T c1 = hV * hD - h2 * detail::dot3(d, del);
-  T c0 = hD * hD - h2 * detail::dot3(del, del);
+  T dp[3] = {d[0] - hV * ux, d[1] - hV * uy, d[2] - hV * uz};
+  T ep[3] = {del[0] - hD * ux, del[1] - hD * uy, del[2] - hD * uz};
+  T h2 = cosA * cosA, s2 = (1 - cosA) * (1 + cosA);
+  T dd = detail::dot3(dp, dp), ee = detail::dot3(ep, ep);
+  T c2 = hV * hV * s2 - h2 * dd;
+  T c1 = hV * hD * s2 - h2 * detail::dot3(dp, ep);
+  T c0 = hD * hD * s2 - h2 * ee;
+  // A coefficient no larger than the rounding error of its own terms is
+  // zero: c2 at rounding level means parallel to a generator (its far root,
+  // some 1/epsilon away, is noise), and c1, c0 at rounding level mean a line
+  // on the surface, which is in the closed solid.
+  const T eps8 = 8 * std::numeric_limits<T>::epsilon();
+  if (detail::absOf(c2) <= eps8 * (hV * hV * s2 + h2 * dd)) {
+    c2 = 0;
+    if (detail::absOf(c1) <= eps8 * (detail::absOf(hV * hD) * s2 + h2 * std::sqrt(dd * ee))) {
+      c1 = 0;
+      if (detail::absOf(c0) <= eps8 * (hD * hD * s2 + h2 * ee))
+        c0 = 0;
+    }
+  }
 
   // {H >= 0}: a half-line beginning or ending where the line crosses the
   // plane of the apex.
@@ -226,8 +253,8 @@ bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz
     detail::setMiss(t0, t1);
     return false;
   }
-  t0 = pickB ? bLo : aLo;
-  t1 = pickB ? bHi : aHi;
+  t0 = (pickB ? bLo : aLo) + tc;
+  t1 = (pickB ? bHi : aHi) + tc;
   return true;
 }
 

@@ -1,0 +1,136 @@
+// jit_bench.cpp: the JIT's numbers (csgc_jit_bench FILE.csg [rays]).
+//
+// Compile latency from source to callable functions (median of 15), and
+// rays per second of phi: JIT f64 vs interpreter f64, JIT packet f32 vs JIT
+// scalar f32. Rays start on a sphere around the scene and aim at its middle.
+#include "compiler/interp/interp_backend.h"
+#include "compiler/jit/jit.h"
+#include "compiler/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace csgc;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+std::optional<ir::Scene> load(const std::string &path, std::string *error) {
+  SourcePtr src = readSourceFile(path, error);
+  if (!src)
+    return std::nullopt;
+  Compilation c(src);
+  compileSource(c);
+  if (!c.scene)
+    *error = "the scene has errors (run csgc check)";
+  return c.scene;
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: csgc_jit_bench FILE.csg [rays]\n");
+    return 2;
+  }
+  const int count = argc > 2 ? std::atoi(argv[2]) : 1 << 20;
+  std::string error;
+  auto t0 = Clock::now();
+  std::optional<ir::Scene> scene = load(argv[1], &error);
+  if (!scene) {
+    std::fprintf(stderr, "csgc_jit_bench: %s\n", error.c_str());
+    return 1;
+  }
+  auto t1 = Clock::now();
+  std::vector<double> latency;
+  std::unique_ptr<Backend> jit;
+  for (int i = 0; i < 15; ++i) {
+    auto a = Clock::now();
+    std::optional<ir::Scene> again = load(argv[1], &error);
+    jit = jit::compileScene(*again, {}, &error);
+    latency.push_back(seconds(a, Clock::now()));
+    if (!jit) {
+      std::fprintf(stderr, "csgc_jit_bench: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  std::sort(latency.begin(), latency.end());
+  std::printf("scene %s: %zu leaves, %zu nodes; front end %.2f ms\n", argv[1], scene->leaves.size(),
+              scene->nodes.size(), 1e3 * seconds(t0, t1));
+  std::printf("compile latency source -> callable (jit, O3): median %.1f ms, min %.1f ms, max %.1f ms\n",
+              1e3 * latency[latency.size() / 2], 1e3 * latency.front(), 1e3 * latency.back());
+
+  auto interp = makeInterpreterBackend(*scene);
+  const csgc_scene &sj = jit->table(), &si = interp->table();
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> g;
+  const double r = 2 * std::max(1.0, sj.extent);
+  std::vector<double> rays(6 * static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    double o[3] = {g(rng), g(rng), g(rng)}, len = std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+    for (int k = 0; k < 3; ++k) {
+      rays[6 * i + k] = r * o[k] / len;
+      rays[6 * i + 3 + k] = -o[k] / len + 0.2 * g(rng);
+    }
+  }
+  auto rate = [&](auto &&body) {
+    auto a = Clock::now();
+    double sum = body();
+    double s = seconds(a, Clock::now());
+    if (sum == 42.4242)
+      std::printf("!");
+    return count / s;
+  };
+  auto scalar64 = [&](const csgc_scene &s) {
+    return rate([&] {
+      double sum = 0;
+      for (int i = 0; i < count; ++i) {
+        double t = s.phi_f64(s.self, &rays[6 * i], &rays[6 * i + 3], 0);
+        sum += std::isinf(t) ? 0 : t;
+      }
+      return sum;
+    });
+  };
+  std::vector<float> raysF(rays.begin(), rays.end());
+  auto scalar32 = [&](const csgc_scene &s) {
+    return rate([&] {
+      double sum = 0;
+      for (int i = 0; i < count; ++i) {
+        float t = s.phi_f32(s.self, &raysF[6 * i], &raysF[6 * i + 3], 0);
+        sum += std::isinf(t) ? 0 : t;
+      }
+      return sum;
+    });
+  };
+  const int W = sj.packet_width_f32;
+  std::vector<float> soa(6 * static_cast<size_t>(count));
+  for (int p = 0; p + W <= count; p += W)
+    for (int l = 0; l < W; ++l)
+      for (int k = 0; k < 6; ++k)
+        soa[6 * p + k * W + l] = raysF[6 * (p + l) + k];
+  auto packet32 = [&](const csgc_scene &s) {
+    return rate([&] {
+      double sum = 0;
+      std::vector<float> t(W);
+      for (int p = 0; p + W <= count; p += W) {
+        s.phi_packet_f32(s.self, &soa[6 * p], 0, t.data());
+        for (float v : t)
+          sum += std::isinf(v) ? 0 : v;
+      }
+      return sum;
+    });
+  };
+  double ji = scalar64(sj), ii = scalar64(si);
+  std::printf("phi f64: jit %.2f Mrays/s, interpreter %.2f Mrays/s (x%.1f)\n", ji / 1e6, ii / 1e6, ji / ii);
+  double js = scalar32(sj), jp = packet32(sj);
+  std::printf("phi f32: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", js / 1e6, W, jp / 1e6,
+              jp / js);
+  return 0;
+}

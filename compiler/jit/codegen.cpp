@@ -1,0 +1,635 @@
+// codegen.cpp: the scene IR as LLVM IR calling the shared kernels.
+//
+// Per precision the module gets one evaluation function (the scene's span
+// list for a ray, children first, booleans on fixed-size stack arrays), one
+// normal function (a switch over the winning tag's part) and the entry
+// points built on them. Every scene parameter is a constant operand of a
+// kernel call, so after always-inlining the optimizer specializes the
+// kernels to the scene. Only `contract` is ever set as a fast-math flag
+// (with the FMA option): slabs and half-spaces rely on IEEE infinities.
+#include "compiler/jit/codegen.h"
+
+#include <llvm/Bitcode/BitcodeReader.h>
+#include <llvm/IR/Constants.h>
+#include <llvm/IR/IRBuilder.h>
+#include <llvm/IR/Verifier.h>
+#include <llvm/Support/MemoryBuffer.h>
+#include <llvm/Support/raw_ostream.h>
+
+#include <cmath>
+#include <functional>
+
+namespace csgc::embedded {
+extern const unsigned char kKernelsBitcode_off[];
+extern const std::size_t kKernelsBitcode_offSize;
+extern const unsigned char kKernelsBitcode_fast[];
+extern const std::size_t kKernelsBitcode_fastSize;
+} // namespace csgc::embedded
+
+namespace csgc::jit {
+namespace {
+
+using namespace llvm;
+
+Error internalError(const Twine &what) {
+  return make_error<StringError>("internal compiler error: " + what, inconvertibleErrorCode());
+}
+
+struct Kernels {
+  Function *halfSpace, *sphere, *cone, *cylinder;
+  Function *halfSpaceNormal, *sphereNormal, *coneNormal, *cylinderNormal;
+  Function *convexBegin, *convexAdd, *convexEnd;
+  Function *unite, *intersect, *subtract;
+  Function *firstCrossing, *crossingList, *missesBox;
+};
+
+// Rounds a folded parameter to the engine's precision the way the
+// interpreter does (one rounding, to nearest).
+template <class T> double toT(ir::Real v) { return static_cast<double>(static_cast<T>(v)); }
+
+// A box bound rounded outward, so the rounded box still holds the solid.
+template <class T> double boundDown(ir::Real v) {
+  T r = static_cast<T>(v);
+  if (static_cast<ir::Real>(r) > v)
+    r = std::nextafter(r, -std::numeric_limits<T>::infinity());
+  return static_cast<double>(r);
+}
+template <class T> double boundUp(ir::Real v) {
+  T r = static_cast<T>(v);
+  if (static_cast<ir::Real>(r) < v)
+    r = std::nextafter(r, std::numeric_limits<T>::infinity());
+  return static_cast<double>(r);
+}
+
+bool allInfinite(const ir::Box &b) {
+  for (int i = 0; i < 3; ++i)
+    if (!(std::isinf(b.lo[i]) && b.lo[i] < 0 && std::isinf(b.hi[i]) && b.hi[i] > 0))
+      return false;
+  return true;
+}
+
+bool sameBox(const ir::Box &a, const ir::Box &b) { return a.lo == b.lo && a.hi == b.hi; }
+
+// The code of one precision (float or double) for one scene.
+class PrecisionCodegen {
+public:
+  PrecisionCodegen(Module &m, const ir::Scene &scene, const CodegenOptions &opt, bool f32)
+      : M(m), C(m.getContext()), S(scene), opt(opt), f32(f32), B(m.getContext()) {
+    suffix = f32 ? "f32" : "f64";
+    T = f32 ? Type::getFloatTy(C) : Type::getDoubleTy(C);
+    i32 = Type::getInt32Ty(C);
+    ptr = PointerType::get(C, 0);
+    spanTy = StructType::get(C, {T, T, i32, i32});
+    hitTy = StructType::get(C, {T, ArrayType::get(T, 3), i32});
+    crossingTy = StructType::get(C, {T, ArrayType::get(T, 3), i32, i32});
+    if (opt.fma) {
+      FastMathFlags fmf;
+      fmf.setAllowContract(true);
+      B.setFastMathFlags(fmf);
+    }
+    width = f32 ? opt.packetF32 : opt.packetF64;
+    capacity.assign(S.nodes.size(), 1);
+    for (size_t i = 0; i < S.nodes.size(); ++i) {
+      // A boolean's output must hold the sum of its inputs (kernels.h).
+      int sum = 0;
+      for (int c : S.nodes[i].children)
+        sum += std::max(1, S.nodes[c].maxSpans);
+      capacity[i] = std::max({1, S.nodes[i].maxSpans, sum});
+    }
+  }
+
+  Error emit() {
+    if (Error e = findKernels())
+      return e;
+    Function *eval = emitEval();
+    Function *normal = emitNormal();
+    Function *phi = emitPhi(eval);
+    Function *hit = emitHit(eval, normal);
+    Function *crossings = emitCrossings(eval, normal);
+    Function *phiPacket = emitPhiPacket(phi);
+    Function *hitPacket = emitHitPacket(hit);
+    if (opt.jitThunks)
+      for (Function *f : {phi, hit, crossings, phiPacket, hitPacket})
+        emitThunk(f);
+    return Error::success();
+  }
+
+private:
+  Module &M;
+  LLVMContext &C;
+  const ir::Scene &S;
+  const CodegenOptions &opt;
+  bool f32;
+  IRBuilder<> B;
+  std::string suffix;
+  Type *T;
+  IntegerType *i32;
+  PointerType *ptr;
+  StructType *spanTy, *hitTy, *crossingTy;
+  int width;
+  Kernels k{};
+  std::vector<int> capacity; // spans each node's output buffer holds
+
+  // The function being emitted and its ray.
+  Function *F = nullptr;
+  Value *rayO = nullptr, *rayD = nullptr;
+  Value *scratchT0 = nullptr, *scratchT1 = nullptr;
+
+  std::string name(const std::string &entry) const { return opt.prefix + "_" + entry + "_" + suffix; }
+
+  Error findKernels() {
+    auto get = [&](const char *base, Function *&out) -> Error {
+      std::string n = std::string("csgc_k_") + base + "_" + suffix;
+      out = M.getFunction(n);
+      if (!out || out->isDeclaration())
+        return internalError("kernel bitcode lacks " + n);
+      return Error::success();
+    };
+    std::pair<const char *, Function **> all[] = {
+        {"halfspace", &k.halfSpace},
+        {"sphere", &k.sphere},
+        {"cone", &k.cone},
+        {"cylinder", &k.cylinder},
+        {"halfspace_normal", &k.halfSpaceNormal},
+        {"sphere_normal", &k.sphereNormal},
+        {"cone_normal", &k.coneNormal},
+        {"cylinder_normal", &k.cylinderNormal},
+        {"convex_begin", &k.convexBegin},
+        {"convex_add", &k.convexAdd},
+        {"convex_end", &k.convexEnd},
+        {"union", &k.unite},
+        {"intersection", &k.intersect},
+        {"difference", &k.subtract},
+        {"first_crossing", &k.firstCrossing},
+        {"crossing_list", &k.crossingList},
+        {"misses_box", &k.missesBox},
+    };
+    for (auto &[base, slot] : all)
+      if (Error e = get(base, *slot))
+        return e;
+    return Error::success();
+  }
+
+  Value *real(ir::Real v) { return ConstantFP::get(T, f32 ? toT<float>(v) : toT<double>(v)); }
+  Value *lit(double v) { return ConstantFP::get(T, v); }
+  Value *int32(int v) { return ConstantInt::get(i32, v, true); }
+  Value *extent() { return real(S.extent); }
+
+  Function *begin(const std::string &fname, Type *ret, std::vector<Type *> params, bool internal) {
+    auto *fty = FunctionType::get(ret, params, false);
+    F = Function::Create(fty, internal ? GlobalValue::InternalLinkage : GlobalValue::ExternalLinkage,
+                         fname, M);
+    F->addFnAttr(Attribute::NoUnwind);
+    B.SetInsertPoint(BasicBlock::Create(C, "entry", F));
+    return F;
+  }
+
+  // Stack arrays live in the entry block, so they are static allocas.
+  Value *stackArray(Type *ty, int count, const Twine &label) {
+    IRBuilder<> entry(&F->getEntryBlock(), F->getEntryBlock().begin());
+    return entry.CreateAlloca(ArrayType::get(ty, count), nullptr, label);
+  }
+
+  Value *elem(Value *base, Type *ty, Value *index) { return B.CreateInBoundsGEP(ty, base, {index}); }
+  Value *elem(Value *base, Type *ty, int index) { return elem(base, ty, int32(index)); }
+  Value *load(Value *base, int index) { return B.CreateLoad(T, elem(base, T, index)); }
+  void store(Value *v, Value *base, int index) { B.CreateStore(v, elem(base, T, index)); }
+
+  // y = M[:, 0..2] x (+ M[:, 3] for points), into a fresh [3 x T].
+  Value *mapVector(const ir::Affine &m, Value *x, bool point, const Twine &label) {
+    Value *out = stackArray(T, 3, label);
+    Value *xs[3] = {load(x, 0), load(x, 1), load(x, 2)};
+    for (int i = 0; i < 3; ++i) {
+      Value *v = B.CreateFMul(real(m[i][0]), xs[0]);
+      v = B.CreateFAdd(v, B.CreateFMul(real(m[i][1]), xs[1]));
+      v = B.CreateFAdd(v, B.CreateFMul(real(m[i][2]), xs[2]));
+      if (point)
+        v = B.CreateFAdd(v, real(m[i][3]));
+      store(v, out, i);
+    }
+    return out;
+  }
+
+  // Emits `body(i)` for i in [0, count).
+  void loop(Value *count, const std::function<void(Value *)> &body) {
+    BasicBlock *pre = B.GetInsertBlock();
+    BasicBlock *head = BasicBlock::Create(C, "loop", F);
+    BasicBlock *exit = BasicBlock::Create(C, "loop.end", F);
+    B.CreateCondBr(B.CreateICmpSGT(count, int32(0)), head, exit);
+    B.SetInsertPoint(head);
+    PHINode *i = B.CreatePHI(i32, 2, "i");
+    i->addIncoming(int32(0), pre);
+    body(i);
+    Value *next = B.CreateAdd(i, int32(1));
+    i->addIncoming(next, B.GetInsertBlock());
+    B.CreateCondBr(B.CreateICmpSLT(next, count), head, exit);
+    B.SetInsertPoint(exit);
+  }
+
+  // --- evaluation: the span list of the whole scene ---------------------------
+
+  Value *missesBox(const ir::Box &box) {
+    auto lo = [&](int i) { return lit(f32 ? boundDown<float>(box.lo[i]) : boundDown<double>(box.lo[i])); };
+    auto hi = [&](int i) { return lit(f32 ? boundUp<float>(box.hi[i]) : boundUp<double>(box.hi[i])); };
+    Value *miss = B.CreateCall(k.missesBox, {rayO, rayD, lo(0), lo(1), lo(2), hi(0), hi(1), hi(2)});
+    return B.CreateICmpNE(miss, int32(0));
+  }
+
+  // Writes node `index`'s spans to dest and returns their count. `covered`
+  // is the box an enclosing node already tested on this path.
+  Value *node(int index, Value *dest, const ir::Box *covered) {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return int32(0);
+    if (allInfinite(n.bounds) || (covered && sameBox(*covered, n.bounds)))
+      return nodeBody(n, dest, covered);
+    // A line that misses the box meets nothing inside it: skip the subtree.
+    BasicBlock *pre = B.GetInsertBlock();
+    BasicBlock *inside = BasicBlock::Create(C, "box.hit", F);
+    BasicBlock *join = BasicBlock::Create(C, "box.join", F);
+    B.CreateCondBr(missesBox(n.bounds), join, inside);
+    B.SetInsertPoint(inside);
+    Value *count = nodeBody(n, dest, &n.bounds);
+    BasicBlock *last = B.GetInsertBlock();
+    B.CreateBr(join);
+    B.SetInsertPoint(join);
+    PHINode *phi = B.CreatePHI(i32, 2, "spans");
+    phi->addIncoming(int32(0), pre);
+    phi->addIncoming(count, last);
+    return phi;
+  }
+
+  Value *nodeBody(const ir::Node &n, Value *dest, const ir::Box *covered) {
+    switch (n.kind) {
+    case ir::NodeKind::Leaf: return leaf(S.leaves[n.leaf], dest);
+    case ir::NodeKind::Union:
+    case ir::NodeKind::Intersection:
+    case ir::NodeKind::Difference: return boolean(n, dest, covered);
+    case ir::NodeKind::Empty: break;
+    }
+    return int32(0);
+  }
+
+  Value *interval(const ir::Part &p, Value *o, Value *d) {
+    auto a = [&](int i) { return real(p.a[i]); };
+    auto b = [&](int i) { return real(p.b[i]); };
+    switch (p.kind) {
+    case ir::PartKind::HalfSpace:
+      return B.CreateCall(k.halfSpace, {o, d, a(0), a(1), a(2), real(p.s), scratchT0, scratchT1});
+    case ir::PartKind::Sphere:
+      return B.CreateCall(k.sphere, {o, d, a(0), a(1), a(2), real(p.s), scratchT0, scratchT1});
+    case ir::PartKind::Cone:
+      return B.CreateCall(k.cone, {o, d, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s), scratchT0,
+                                   scratchT1});
+    case ir::PartKind::InfiniteCylinder:
+      return B.CreateCall(k.cylinder, {o, d, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s),
+                                       scratchT0, scratchT1});
+    }
+    return int32(0);
+  }
+
+  // A convex leaf: the intersection of its parts' intervals, one span or none.
+  Value *leaf(const ir::Leaf &leaf, Value *dest) {
+    Value *o = rayO, *d = rayD;
+    if (leaf.mapped) { // into the leaf's frame; t stays the world's
+      o = mapVector(leaf.leafFromWorld, rayO, true, "o.leaf");
+      d = mapVector(leaf.leafFromWorld, rayD, false, "d.leaf");
+    }
+    B.CreateCall(k.convexBegin, {dest});
+    BasicBlock *done = BasicBlock::Create(C, "leaf.done", F);
+    std::vector<std::pair<BasicBlock *, Value *>> incoming;
+    for (size_t i = 0; i < leaf.parts.size(); ++i) {
+      Value *met = interval(leaf.parts[i], o, d);
+      BasicBlock *next = BasicBlock::Create(C, "leaf.part", F);
+      incoming.push_back({B.GetInsertBlock(), int32(0)});
+      B.CreateCondBr(B.CreateICmpNE(met, int32(0)), next, done);
+      B.SetInsertPoint(next);
+      int tag = 2 * (leaf.firstPart + static_cast<int>(i));
+      B.CreateCall(k.convexAdd, {dest, B.CreateLoad(T, scratchT0), B.CreateLoad(T, scratchT1), int32(tag)});
+    }
+    Value *kept = B.CreateCall(k.convexEnd, {dest, extent()});
+    incoming.push_back({B.GetInsertBlock(), kept});
+    B.CreateBr(done);
+    B.SetInsertPoint(done);
+    PHINode *phi = B.CreatePHI(i32, static_cast<unsigned>(incoming.size()), "leaf.spans");
+    for (auto &[bb, v] : incoming)
+      phi->addIncoming(v, bb);
+    return phi;
+  }
+
+  // Children folded left to right through the span kernels, in the
+  // interpreter's order (a difference subtracts the union of the rest);
+  // intersections and differences stop as soon as nothing is left.
+  Value *boolean(const ir::Node &n, Value *dest, const ir::Box *covered) {
+    const std::vector<int> &ch = n.children;
+    if (ch.empty())
+      return int32(0);
+    if (ch.size() == 1)
+      return node(ch[0], dest, covered);
+    BasicBlock *done = BasicBlock::Create(C, "bool.done", F);
+    std::vector<std::pair<BasicBlock *, Value *>> incoming;
+    auto stopIfEmpty = [&](Value *count) {
+      BasicBlock *next = BasicBlock::Create(C, "bool.next", F);
+      incoming.push_back({B.GetInsertBlock(), int32(0)});
+      B.CreateCondBr(B.CreateICmpEQ(count, int32(0)), done, next);
+      B.SetInsertPoint(next);
+    };
+    // Folds children [first, ch.size()) with op; the last result goes to out.
+    auto fold = [&](size_t first, Function *op, Value *out, bool stop) -> Value * {
+      if (first + 1 == ch.size())
+        return node(ch[first], out, covered);
+      int sum = 0;
+      for (size_t j = first; j < ch.size(); ++j)
+        sum += capacity[ch[j]];
+      Value *accBuf = stackArray(spanTy, capacity[ch[first]], "spans.child");
+      Value *acc = node(ch[first], accBuf, covered);
+      if (stop)
+        stopIfEmpty(acc);
+      Value *temps[2] = {stackArray(spanTy, sum, "spans.fold"),
+                         ch.size() - first > 2 ? stackArray(spanTy, sum, "spans.fold") : nullptr};
+      for (size_t j = first + 1; j < ch.size(); ++j) {
+        Value *childBuf = stackArray(spanTy, capacity[ch[j]], "spans.child");
+        Value *count = node(ch[j], childBuf, covered);
+        if (stop)
+          stopIfEmpty(count);
+        Value *to = j + 1 == ch.size() ? out : temps[(j - first) % 2];
+        acc = B.CreateCall(op, {accBuf, acc, childBuf, count, to, extent()});
+        accBuf = to;
+      }
+      return acc;
+    };
+    Value *result;
+    if (n.kind == ir::NodeKind::Difference) {
+      Value *firstBuf = stackArray(spanTy, capacity[ch[0]], "spans.child");
+      Value *kept = node(ch[0], firstBuf, covered);
+      stopIfEmpty(kept);
+      int sum = 0;
+      for (size_t j = 1; j < ch.size(); ++j)
+        sum += capacity[ch[j]];
+      Value *restBuf = stackArray(spanTy, sum, "spans.rest");
+      Value *rest = fold(1, k.unite, restBuf, false);
+      result = B.CreateCall(k.subtract, {firstBuf, kept, restBuf, rest, dest, extent()});
+    } else {
+      bool isUnion = n.kind == ir::NodeKind::Union;
+      result = fold(0, isUnion ? k.unite : k.intersect, dest, !isUnion);
+    }
+    incoming.push_back({B.GetInsertBlock(), result});
+    B.CreateBr(done);
+    B.SetInsertPoint(done);
+    PHINode *phi = B.CreatePHI(i32, static_cast<unsigned>(incoming.size()), "bool.spans");
+    for (auto &[bb, v] : incoming)
+      phi->addIncoming(v, bb);
+    return phi;
+  }
+
+  int rootCapacity() const { return S.root >= 0 ? capacity[S.root] : 1; }
+
+  // int32 eval(const T o[3], const T d[3], Span *out): the scene's spans.
+  Function *emitEval() {
+    begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr}, true);
+    rayO = F->getArg(0);
+    rayD = F->getArg(1);
+    scratchT0 = stackArray(T, 1, "t0");
+    scratchT1 = stackArray(T, 1, "t1");
+    Value *count = S.root >= 0 ? node(S.root, F->getArg(2), nullptr) : int32(0);
+    B.CreateRet(count);
+    return F;
+  }
+
+  // --- normals -------------------------------------------------------------
+
+  void normalCall(const ir::Part &p, Value *x, Value *n) {
+    auto a = [&](int i) { return real(p.a[i]); };
+    auto b = [&](int i) { return real(p.b[i]); };
+    switch (p.kind) {
+    case ir::PartKind::HalfSpace: B.CreateCall(k.halfSpaceNormal, {x, a(0), a(1), a(2), n}); break;
+    case ir::PartKind::Sphere: B.CreateCall(k.sphereNormal, {x, a(0), a(1), a(2), n}); break;
+    case ir::PartKind::Cone:
+      B.CreateCall(k.coneNormal, {x, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s), n});
+      break;
+    case ir::PartKind::InfiniteCylinder:
+      B.CreateCall(k.cylinderNormal, {x, a(0), a(1), a(2), b(0), b(1), b(2), n});
+      break;
+    }
+  }
+
+  // int32 normal(o, d, t, tag, T n[3]): the outward unit normal of the
+  // crossing with this tag at o + t d, and its leaf id (-1: no part).
+  Function *emitNormal() {
+    begin(opt.prefix + "_normal_" + suffix, i32, {ptr, ptr, T, i32, ptr}, true);
+    Value *o = F->getArg(0), *d = F->getArg(1), *t = F->getArg(2), *tag = F->getArg(3);
+    Value *out = F->getArg(4);
+    Value *x = stackArray(T, 3, "x");
+    Value *local = stackArray(T, 3, "n.leaf");
+    for (int i = 0; i < 3; ++i)
+      store(B.CreateFAdd(load(o, i), B.CreateFMul(t, load(d, i))), x, i);
+    Value *flipped = B.CreateICmpNE(B.CreateAnd(tag, int32(1)), int32(0));
+    BasicBlock *none = BasicBlock::Create(C, "no.part", F);
+    SwitchInst *sw = B.CreateSwitch(B.CreateAShr(tag, int32(1)), none, S.partCount());
+    for (const ir::Leaf &leaf : S.leaves) {
+      for (size_t i = 0; i < leaf.parts.size(); ++i) {
+        int part = leaf.firstPart + static_cast<int>(i);
+        BasicBlock *bb = BasicBlock::Create(C, "part", F);
+        sw->addCase(cast<ConstantInt>(int32(part)), bb);
+        B.SetInsertPoint(bb);
+        Value *n[3];
+        if (leaf.mapped) {
+          // n = normalize(A^T n_leaf): normals map by the inverse transpose
+          // of worldFromLeaf, which is leafFromWorld transposed.
+          const ir::Affine &A = leaf.leafFromWorld;
+          normalCall(leaf.parts[i], mapVector(A, x, true, "x.leaf"), local);
+          Value *nl[3] = {load(local, 0), load(local, 1), load(local, 2)};
+          for (int j = 0; j < 3; ++j) {
+            Value *v = B.CreateFMul(real(A[0][j]), nl[0]);
+            v = B.CreateFAdd(v, B.CreateFMul(real(A[1][j]), nl[1]));
+            n[j] = B.CreateFAdd(v, B.CreateFMul(real(A[2][j]), nl[2]));
+          }
+          Value *len2 = B.CreateFMul(n[0], n[0]);
+          len2 = B.CreateFAdd(len2, B.CreateFMul(n[1], n[1]));
+          len2 = B.CreateFAdd(len2, B.CreateFMul(n[2], n[2]));
+          Value *len = B.CreateUnaryIntrinsic(Intrinsic::sqrt, len2);
+          for (int j = 0; j < 3; ++j)
+            n[j] = B.CreateFDiv(n[j], len);
+        } else {
+          normalCall(leaf.parts[i], x, local);
+          for (int j = 0; j < 3; ++j)
+            n[j] = load(local, j);
+        }
+        for (int j = 0; j < 3; ++j)
+          store(B.CreateSelect(flipped, B.CreateFNeg(n[j]), n[j]), out, j);
+        B.CreateRet(int32(S.partLeaf[part]));
+      }
+    }
+    B.SetInsertPoint(none);
+    for (int j = 0; j < 3; ++j)
+      store(lit(0), out, j);
+    B.CreateRet(int32(-1));
+    return F;
+  }
+
+  // --- entry points -----------------------------------------------------------
+
+  // Evaluates the scene for (o, d) into a root-sized stack array.
+  std::pair<Value *, Value *> evalInto(Function *eval, Value *o, Value *d) {
+    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
+    return {spans, B.CreateCall(eval, {o, d, spans})};
+  }
+
+  Function *emitPhi(Function *eval) {
+    begin(name("phi"), T, {ptr, ptr, T}, false);
+    Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2);
+    auto [spans, count] = evalInto(eval, o, d);
+    Value *tag = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
+    B.CreateRet(B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering}));
+    return F;
+  }
+
+  Function *emitHit(Function *eval, Function *normal) {
+    begin(name("hit"), i32, {ptr, ptr, T, ptr}, false);
+    Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2), *out = F->getArg(3);
+    auto [spans, count] = evalInto(eval, o, d);
+    Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
+    Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tagSlot, entering});
+    Value *tag = B.CreateLoad(i32, tagSlot);
+    BasicBlock *hitBB = BasicBlock::Create(C, "hit", F), *miss = BasicBlock::Create(C, "miss", F);
+    B.CreateCondBr(B.CreateICmpSGE(tag, int32(0)), hitBB, miss);
+    Value *normalPtr = nullptr;
+    B.SetInsertPoint(hitBB);
+    normalPtr = B.CreateStructGEP(hitTy, out, 1);
+    Value *leafId = B.CreateCall(normal, {o, d, t, tag, normalPtr});
+    B.CreateStore(t, B.CreateStructGEP(hitTy, out, 0));
+    B.CreateStore(leafId, B.CreateStructGEP(hitTy, out, 2));
+    B.CreateRet(int32(1));
+    B.SetInsertPoint(miss);
+    B.CreateStore(lit(INFINITY), B.CreateStructGEP(hitTy, out, 0));
+    normalPtr = B.CreateStructGEP(hitTy, out, 1);
+    for (int j = 0; j < 3; ++j)
+      store(lit(0), normalPtr, j);
+    B.CreateStore(int32(-1), B.CreateStructGEP(hitTy, out, 2));
+    B.CreateRet(int32(0));
+    return F;
+  }
+
+  Function *emitCrossings(Function *eval, Function *normal) {
+    begin(name("crossings"), i32, {ptr, ptr, T, ptr, i32}, false);
+    Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2), *out = F->getArg(3);
+    Value *cap = F->getArg(4);
+    auto [spans, count] = evalInto(eval, o, d);
+    int most = 2 * rootCapacity();
+    Value *ts = stackArray(T, most, "ts"), *tags = stackArray(i32, most, "tags");
+    Value *enter = stackArray(i32, most, "entering");
+    Value *total = B.CreateCall(k.crossingList, {spans, count, tmin, extent(), ts, tags, enter});
+    Value *written = B.CreateSelect(B.CreateICmpSLT(cap, total), cap, total);
+    loop(written, [&](Value *i) {
+      Value *c = B.CreateInBoundsGEP(crossingTy, out, {i});
+      Value *t = B.CreateLoad(T, elem(ts, T, i));
+      Value *tag = B.CreateLoad(i32, elem(tags, i32, i));
+      Value *leafId = B.CreateCall(normal, {o, d, t, tag, B.CreateStructGEP(crossingTy, c, 1)});
+      B.CreateStore(t, B.CreateStructGEP(crossingTy, c, 0));
+      B.CreateStore(leafId, B.CreateStructGEP(crossingTy, c, 2));
+      B.CreateStore(B.CreateLoad(i32, elem(enter, i32, i)), B.CreateStructGEP(crossingTy, c, 3));
+    });
+    B.CreateRet(total);
+    return F;
+  }
+
+  // Lane `i` of a SoA packet into stack arrays o[3], d[3].
+  void gatherRay(Value *rays, Value *i, Value *o, Value *d) {
+    for (int c = 0; c < 6; ++c) {
+      Value *v = B.CreateLoad(T, elem(rays, T, B.CreateAdd(i, int32(c * width))));
+      store(v, c < 3 ? o : d, c % 3);
+    }
+  }
+
+  // Packets as a loop over lanes of the scalar code (inlined by the optimizer).
+  Function *emitPhiPacket(Function *phi) {
+    begin(name("phi_packet"), Type::getVoidTy(C), {ptr, T, ptr}, false);
+    Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2);
+    Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
+    loop(int32(width), [&](Value *i) {
+      gatherRay(rays, i, o, d);
+      B.CreateStore(B.CreateCall(phi, {o, d, tmin}), elem(out, T, i));
+    });
+    B.CreateRetVoid();
+    return F;
+  }
+
+  Function *emitHitPacket(Function *hit) {
+    begin(name("hit_packet"), Type::getVoidTy(C), {ptr, T, ptr, ptr}, false);
+    Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2), *leafOut = F->getArg(3);
+    Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
+    Value *h = stackArray(hitTy, 1, "hit");
+    loop(int32(width), [&](Value *i) {
+      gatherRay(rays, i, o, d);
+      B.CreateCall(hit, {o, d, tmin, h});
+      B.CreateStore(B.CreateLoad(T, B.CreateStructGEP(hitTy, h, 0)), elem(out, T, i));
+      Value *n = B.CreateStructGEP(hitTy, h, 1);
+      for (int j = 0; j < 3; ++j)
+        B.CreateStore(load(n, j), elem(out, T, B.CreateAdd(i, int32((1 + j) * width))));
+      B.CreateStore(B.CreateLoad(i32, B.CreateStructGEP(hitTy, h, 2)), elem(leafOut, i32, i));
+    });
+    B.CreateRetVoid();
+    return F;
+  }
+
+  // csgc_jit_<entry>(const void *self, args...) -> <prefix>_<entry>(args...)
+  void emitThunk(Function *target) {
+    std::vector<Type *> params{ptr};
+    for (Type *t : target->getFunctionType()->params())
+      params.push_back(t);
+    std::string entry = target->getName().str().substr(opt.prefix.size() + 1);
+    begin(std::string(kJitThunkPrefix) + "_" + entry, target->getReturnType(), params, false);
+    std::vector<Value *> args;
+    for (unsigned i = 1; i < F->arg_size(); ++i)
+      args.push_back(F->getArg(i));
+    Value *r = B.CreateCall(target, args);
+    if (target->getReturnType()->isVoidTy())
+      B.CreateRetVoid();
+    else
+      B.CreateRet(r);
+  }
+};
+
+} // namespace
+
+Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const ir::Scene &scene,
+                                                   const CodegenOptions &opt) {
+  if (scene.root >= static_cast<int>(scene.nodes.size()))
+    return internalError("scene root out of range");
+  const unsigned char *bytes = opt.fma ? embedded::kKernelsBitcode_fast : embedded::kKernelsBitcode_off;
+  std::size_t size = opt.fma ? embedded::kKernelsBitcode_fastSize : embedded::kKernelsBitcode_offSize;
+  MemoryBufferRef buffer(StringRef(reinterpret_cast<const char *>(bytes), size), "csgc_kernels");
+  Expected<std::unique_ptr<Module>> parsed = parseBitcodeFile(buffer, context);
+  if (!parsed)
+    return parsed.takeError();
+  std::unique_ptr<Module> m = std::move(*parsed);
+  m->setModuleIdentifier(scene.name.empty() ? "scene" : scene.name);
+  // The kernels exist only to be inlined into this scene's code; the
+  // target's CPU and features are set on every function by the caller.
+  for (Function &f : *m) {
+    if (f.isDeclaration())
+      continue;
+    f.setLinkage(GlobalValue::InternalLinkage);
+    f.setComdat(nullptr);
+    f.removeFnAttr(Attribute::NoInline);
+    f.removeFnAttr(Attribute::OptimizeNone);
+    f.addFnAttr(Attribute::AlwaysInline);
+    f.removeFnAttr("target-cpu");
+    f.removeFnAttr("target-features");
+    f.removeFnAttr("tune-cpu");
+  }
+  for (bool f32 : {false, true}) {
+    if (f32 ? !opt.f32 : !opt.f64)
+      continue;
+    PrecisionCodegen gen(*m, scene, opt, f32);
+    if (Error e = gen.emit())
+      return std::move(e);
+  }
+  std::string problems;
+  raw_string_ostream os(problems);
+  if (verifyModule(*m, &os))
+    return internalError("generated code does not verify: " + os.str());
+  return m;
+}
+
+} // namespace csgc::jit

@@ -1,0 +1,37 @@
+// codegen.h: the scene IR as LLVM IR (internal to compiler/jit).
+//
+// buildSceneModule parses the embedded kernel bitcode into a module, makes
+// the kernels internal and always-inline, and adds the scene's entry points
+// (csgc.h's functions without `self`, named <prefix>_phi_f64, ...) whose
+// bodies call the kernels with the scene's parameters as constants. With
+// `jitThunks` it also adds csgc_jit_<entry> functions that take (and ignore)
+// the table's `self` first, for the JIT's table.
+#pragma once
+
+#include "compiler/ir/scene_ir.h"
+
+#include <llvm/IR/LLVMContext.h>
+#include <llvm/IR/Module.h>
+#include <llvm/Support/Error.h>
+
+#include <memory>
+#include <string>
+
+namespace csgc::jit {
+
+struct CodegenOptions {
+  std::string prefix = "scene";
+  bool f32 = true, f64 = true;
+  bool fma = false;      // kernels compiled with contraction, `contract` on our own arithmetic
+  bool jitThunks = false;
+  int packetF32 = 4, packetF64 = 2;
+};
+
+// Entry point names, shared by the code generator and the JIT's lookups.
+inline const char *const kEntryNames[] = {"phi", "hit", "crossings", "phi_packet", "hit_packet"};
+inline constexpr const char *kJitThunkPrefix = "csgc_jit";
+
+llvm::Expected<std::unique_ptr<llvm::Module>>
+buildSceneModule(llvm::LLVMContext &context, const ir::Scene &scene, const CodegenOptions &opt);
+
+} // namespace csgc::jit

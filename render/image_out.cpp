@@ -1,0 +1,230 @@
+// image_out.cpp: output checks, temporary files and renames.
+#include "render/image_out.h"
+
+#include "render/shade.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fmt/format.h>
+#include <unistd.h>
+
+namespace csgc::render {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+enum class Kind { Color, Depth, Normals, LeafIds };
+
+struct Output {
+  std::string path;
+  Kind kind;
+  const char *what; // for messages
+};
+
+std::vector<Output> outputsOf(const RenderOptions &opt) {
+  std::vector<Output> list;
+  if (!opt.output.empty()) list.push_back({opt.output, Kind::Color, "image"});
+  if (!opt.depthPath.empty()) list.push_back({opt.depthPath, Kind::Depth, "depth image"});
+  if (!opt.normalsPath.empty()) list.push_back({opt.normalsPath, Kind::Normals, "normals image"});
+  if (!opt.leafIdsPath.empty()) list.push_back({opt.leafIdsPath, Kind::LeafIds, "leaf-id image"});
+  return list;
+}
+
+std::string extensionOf(const std::string &path) {
+  std::string ext = fs::path(path).extension().string();
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  for (char &c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+bool linearFormat(const std::string &ext) { return ext == "exr" || ext == "hdr" || ext == "pfm"; }
+bool floatFormat(const std::string &ext) { return ext == "exr" || ext == "tif" || ext == "tiff"; }
+
+std::string lowerFirst(std::string s) {
+  if (!s.empty()) s[0] = char(std::tolower(static_cast<unsigned char>(s[0])));
+  while (!s.empty() && (s.back() == '\n' || s.back() == '.')) s.pop_back();
+  return s;
+}
+
+fs::path directoryOf(const std::string &path) {
+  fs::path dir = fs::path(path).parent_path();
+  return dir.empty() ? fs::path(".") : dir;
+}
+
+// A name beside the target, hidden, unique to this process and call.
+std::string temporaryName(const std::string &path) {
+  static std::atomic<unsigned> counter{0};
+  fs::path p(path);
+  return (directoryOf(path) /
+          fmt::format(".{}.csgc-tmp-{}-{}", p.filename().string(), getpid(), counter++))
+      .string();
+}
+
+bool checkOutput(const Output &o, std::string *error) {
+  auto fail = [&](std::string msg) {
+    if (error) *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, msg);
+    return false;
+  };
+  std::string ext = extensionOf(o.path);
+  if (ext.empty()) return fail("no file extension to choose the image format by");
+  auto writer = OIIO::ImageOutput::create(o.path);
+  if (!writer) {
+    (void)OIIO::geterror(); // clear OIIO's pending message
+    return fail(fmt::format("unknown image format '.{}'", ext));
+  }
+  if (o.kind != Kind::Color && !floatFormat(ext))
+    return fail(fmt::format("'.{}' cannot hold float data: use .exr or .tif", ext));
+  std::error_code ec;
+  fs::path dir = directoryOf(o.path);
+  if (!fs::exists(dir, ec)) return fail(fmt::format("directory '{}' does not exist", dir.string()));
+  if (!fs::is_directory(dir, ec)) return fail(fmt::format("'{}' is not a directory", dir.string()));
+  if (fs::is_directory(o.path, ec)) return fail("it is a directory");
+  // Probe the directory with the kind of file the write will make.
+  std::string probe = temporaryName(o.path);
+  int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) return fail(lowerFirst(std::strerror(errno)));
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return true;
+}
+
+bool writeOne(const Frame &f, const Output &o, const std::string &tempPath, std::string *error) {
+  auto writer = OIIO::ImageOutput::create(o.path);
+  if (!writer) {
+    if (error) *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(OIIO::geterror()));
+    return false;
+  }
+  std::string ext = extensionOf(o.path);
+  size_t pixels = size_t(f.w) * size_t(f.h);
+  std::vector<float> data;
+  OIIO::ImageSpec spec;
+  switch (o.kind) {
+  case Kind::Color: {
+    bool linear = linearFormat(ext);
+    spec = OIIO::ImageSpec(f.w, f.h, 3, linear ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", linear ? "Linear" : "sRGB");
+    data.resize(3 * pixels);
+    uint64_t state = 0x2545F4914F6CDD1Dull;
+    for (size_t k = 0; k < 3 * pixels; ++k) {
+      if (linear) {
+        data[k] = f.rgb[k];
+        continue;
+      }
+      // Triangular dither of one 8-bit step against banding in the gradient.
+      state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+      double u = double(state >> 11) * 0x1.0p-53;
+      state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+      double v = double(state >> 11) * 0x1.0p-53;
+      double s = linearToSrgb(f.rgb[k]) + (u - v) / 255.0;
+      data[k] = float(std::clamp(s, 0.0, 1.0));
+    }
+    break;
+  }
+  case Kind::Depth:
+    spec = OIIO::ImageSpec(f.w, f.h, 1, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"Z"};
+    data = f.depth;
+    break;
+  case Kind::Normals:
+    spec = OIIO::ImageSpec(f.w, f.h, 3, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"N.X", "N.Y", "N.Z"};
+    data = f.normals;
+    break;
+  case Kind::LeafIds: {
+    bool asInt = ext != "exr";
+    spec = OIIO::ImageSpec(f.w, f.h, 1, asInt ? OIIO::TypeDesc::INT32 : OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"id"};
+    if (asInt) {
+      bool ok = writer->open(tempPath, spec) &&
+                writer->write_image(OIIO::TypeDesc::INT32, f.leaf.data()) && writer->close();
+      if (!ok && error)
+        *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(writer->geterror()));
+      return ok;
+    }
+    data.resize(pixels);
+    for (size_t k = 0; k < pixels; ++k) data[k] = float(f.leaf[k]);
+    break;
+  }
+  }
+  if (data.size() != pixels * size_t(spec.nchannels)) {
+    if (error) *error = fmt::format("internal error: no data for {} '{}'", o.what, o.path);
+    return false;
+  }
+  bool ok = writer->open(tempPath, spec) && writer->write_image(OIIO::TypeDesc::FLOAT, data.data()) &&
+            writer->close();
+  if (!ok && error)
+    *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(writer->geterror()));
+  return ok;
+}
+
+} // namespace
+
+bool validateOutputs(const RenderOptions &opt, std::string *error) {
+  std::vector<Output> list = outputsOf(opt);
+  if (list.empty()) {
+    if (error) *error = "no output image given";
+    return false;
+  }
+  for (size_t a = 0; a < list.size(); ++a) {
+    if (!checkOutput(list[a], error)) return false;
+    for (size_t b = 0; b < a; ++b) {
+      std::error_code ec;
+      fs::path pa = fs::weakly_canonical(list[a].path, ec), pb = fs::weakly_canonical(list[b].path, ec);
+      if (pa == pb) {
+        if (error)
+          *error = fmt::format("cannot write {} '{}': the file is given for both the {} and the {}",
+                               list[a].what, list[a].path, list[b].what, list[a].what);
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+bool writeImages(const Frame &frame, const RenderOptions &opt, std::string *error) {
+  std::vector<Output> list = outputsOf(opt);
+  std::vector<std::string> temps;
+  auto cleanup = [&] {
+    for (const std::string &t : temps) ::unlink(t.c_str());
+  };
+  for (const Output &o : list) {
+    temps.push_back(temporaryName(o.path));
+    if (!writeOne(frame, o, temps.back(), error)) {
+      cleanup();
+      return false;
+    }
+  }
+  for (size_t k = 0; k < list.size(); ++k) {
+    std::error_code ec;
+    fs::rename(temps[k], list[k].path, ec);
+    if (ec) {
+      if (error)
+        *error = fmt::format("cannot write {} '{}': {}", list[k].what, list[k].path,
+                             lowerFirst(ec.message()));
+      temps.erase(temps.begin(), temps.begin() + long(k));
+      cleanup();
+      return false;
+    }
+  }
+  return true;
+}
+
+bool renderToFiles(const SceneView &view, const RenderOptions &opt, RenderStats *stats,
+                   std::string *error) {
+  if (!validateOutputs(opt, error)) return false;
+  Frame frame;
+  if (!renderFrame(view, opt, frame, stats, error, /*withAovs=*/false, /*withColor=*/!opt.output.empty()))
+    return false;
+  return writeImages(frame, opt, error);
+}
+
+} // namespace csgc::render

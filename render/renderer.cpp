@@ -1,0 +1,319 @@
+// renderer.cpp: tiles of packets through the table, shaded in parallel.
+//
+// Per 16x16 tile: every sample's camera ray is traced in packets (shading
+// precision), the lit hits send shadow rays toward the key light in packets
+// (phi, any crossing means shadow: the light is directional), and the samples
+// are shaded and averaged. The AOVs take the pixel-centre rays once more
+// through the f64 hit packets, so the depth image holds float(t) of exactly
+// the ray `csgc query` answers for that pixel.
+#include "render/renderer.h"
+
+#include "render/camera.h"
+#include "render/shade.h"
+#include "render/trace.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+#include <mutex>
+
+namespace csgc::render {
+
+namespace {
+
+constexpr int kTile = 16;
+constexpr int kMaxSpp = 4096;
+using Clock = std::chrono::steady_clock;
+
+uint64_t splitmix64(uint64_t &state) {
+  uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double uniform01(uint64_t &state) { return double(splitmix64(state) >> 11) * 0x1.0p-53; }
+
+// Sample positions inside pixel (i, j), in pixel units. One sample is the
+// pixel centre; k*k samples are jittered on a k x k grid; any other count is
+// jittered Latin-hypercube (stratified in x and in y). Seeded by the pixel,
+// so pictures do not depend on the thread count or the tile order.
+void samplePositions(int i, int j, int width, int spp, std::vector<double> &xy) {
+  xy.resize(2 * size_t(spp));
+  if (spp == 1) {
+    xy[0] = i + 0.5;
+    xy[1] = j + 0.5;
+    return;
+  }
+  uint64_t state = (uint64_t(j) * uint64_t(width) + uint64_t(i)) * 0xD1B54A32D192ED03ull + 1;
+  int k = int(std::lround(std::sqrt(double(spp))));
+  if (k * k == spp) {
+    for (int s = 0; s < spp; ++s) {
+      xy[2 * s] = i + ((s % k) + uniform01(state)) / k;
+      xy[2 * s + 1] = j + ((s / k) + uniform01(state)) / k;
+    }
+    return;
+  }
+  std::vector<int> perm(spp);
+  for (int s = 0; s < spp; ++s) perm[s] = s;
+  for (int s = spp - 1; s > 0; --s) std::swap(perm[s], perm[splitmix64(state) % uint64_t(s + 1)]);
+  for (int s = 0; s < spp; ++s) {
+    xy[2 * s] = i + (s + uniform01(state)) / spp;
+    xy[2 * s + 1] = j + (perm[s] + uniform01(state)) / spp;
+  }
+}
+
+struct Job {
+  const SceneView *view;
+  const Camera *cam;
+  Lighting light;
+  int spp;
+  bool color, aovs;
+  double extent;
+  Frame *out;
+  std::atomic<uint64_t> cameraRays{0}, shadowRays{0};
+};
+
+Vec3 albedoOf(const SceneView &view, int32_t leaf, double &alpha) {
+  alpha = 1;
+  if (leaf >= 0 && size_t(leaf) < view.leafColors.size() && size_t(leaf) < view.leafHasColor.size() &&
+      view.leafHasColor[leaf]) {
+    const Rgba &c = view.leafColors[leaf];
+    alpha = std::clamp(double(c.a), 0.0, 1.0);
+    return {srgbToLinear(c.r), srgbToLinear(c.g), srgbToLinear(c.b)};
+  }
+  return defaultAlbedo();
+}
+
+template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
+  const csgc_scene *scene = job.view->scene;
+  const Camera &cam = *job.cam;
+  const int spp = job.spp;
+  const size_t pixels = size_t(x1 - x0) * size_t(y1 - y0);
+  std::vector<Ray> rays(pixels * spp);
+  std::vector<double> sampleY(rays.size()), xy;
+  size_t n = 0;
+  for (int j = y0; j < y1; ++j)
+    for (int i = x0; i < x1; ++i) {
+      samplePositions(i, j, cam.width, spp, xy);
+      for (int s = 0; s < spp; ++s, ++n) {
+        cameraRayAt(cam, xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
+        sampleY[n] = xy[2 * s + 1];
+      }
+    }
+
+  Tracer<T> tracer(scene);
+  std::vector<Hit> hits(n);
+  tracer.hit(rays.data(), n, T(0), hits.data());
+
+  // Shadow rays from the lit side of every hit.
+  const double machineEps = std::numeric_limits<T>::epsilon();
+  std::vector<Vec3> normal(n);
+  std::vector<Ray> shadow;
+  std::vector<size_t> shadowOf;
+  for (size_t k = 0; k < n; ++k) {
+    if (hits[k].leaf < 0) continue;
+    Vec3 nrm{hits[k].n[0], hits[k].n[1], hits[k].n[2]};
+    double len2 = dot(nrm, nrm);
+    nrm = len2 > 0 && std::isfinite(len2) ? normalize(nrm) : Vec3{-rays[k].d[0], -rays[k].d[1], -rays[k].d[2]};
+    Vec3 d{rays[k].d[0], rays[k].d[1], rays[k].d[2]};
+    if (dot(nrm, d) > 0) nrm = -1.0 * nrm; // seen from inside: shade the side we see
+    normal[k] = nrm;
+    if (dot(nrm, job.light.key) <= 0) continue;
+    Vec3 p{rays[k].o[0] + hits[k].t * d[0], rays[k].o[1] + hits[k].t * d[1],
+           rays[k].o[2] + hits[k].t * d[2]};
+    double eps = shadowOffset(p, job.extent, hits[k].t, machineEps);
+    Ray r;
+    for (int c = 0; c < 3; ++c) {
+      r.o[c] = p[c] + eps * nrm[c];
+      r.d[c] = job.light.key[c];
+    }
+    shadow.push_back(r);
+    shadowOf.push_back(k);
+  }
+  std::vector<double> shadowT(shadow.size());
+  tracer.phi(shadow.data(), shadow.size(), T(0), shadowT.data());
+  std::vector<double> lit(n, 0.0);
+  for (size_t s = 0; s < shadow.size(); ++s) lit[shadowOf[s]] = std::isinf(shadowT[s]) ? 1.0 : 0.0;
+
+  // Shade and average the samples of each pixel.
+  n = 0;
+  for (int j = y0; j < y1; ++j)
+    for (int i = x0; i < x1; ++i) {
+      Vec3 sum{0, 0, 0};
+      for (int s = 0; s < spp; ++s, ++n) {
+        Vec3 bg = background(sampleY[n], cam.height);
+        if (hits[n].leaf < 0) {
+          sum = sum + bg;
+          continue;
+        }
+        double alpha;
+        Vec3 albedo = albedoOf(*job.view, hits[n].leaf, alpha);
+        Vec3 d{rays[n].d[0], rays[n].d[1], rays[n].d[2]};
+        Vec3 c = shadeSurface(job.light, albedo, normal[n], d, lit[n]);
+        sum = sum + (alpha * c + (1 - alpha) * bg);
+      }
+      float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
+      for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / spp);
+    }
+  job.cameraRays += n;
+  job.shadowRays += shadow.size();
+}
+
+void aovTile(Job &job, int x0, int y0, int x1, int y1) {
+  const Camera &cam = *job.cam;
+  std::vector<Ray> rays;
+  rays.reserve(size_t(x1 - x0) * size_t(y1 - y0));
+  for (int j = y0; j < y1; ++j)
+    for (int i = x0; i < x1; ++i) {
+      Ray r;
+      cameraRay(cam, i, j, r.o, r.d);
+      rays.push_back(r);
+    }
+  Tracer<double> tracer(job.view->scene);
+  std::vector<Hit> hits(rays.size());
+  tracer.hit(rays.data(), rays.size(), 0.0, hits.data());
+  size_t n = 0;
+  Frame &f = *job.out;
+  for (int j = y0; j < y1; ++j)
+    for (int i = x0; i < x1; ++i, ++n) {
+      size_t px = size_t(j) * cam.width + i;
+      f.depth[px] = float(hits[n].t);
+      f.leaf[px] = hits[n].leaf;
+      for (int c = 0; c < 3; ++c) f.normals[3 * px + c] = float(hits[n].n[c]);
+    }
+  job.cameraRays += rays.size();
+}
+
+bool hasF32(const csgc_scene *s) {
+  bool hit = (s->packet_width_f32 > 0 && s->hit_packet_f32) || s->hit_f32;
+  bool phi = (s->packet_width_f32 > 0 && s->phi_packet_f32) || s->phi_f32;
+  return hit && phi;
+}
+bool hasF64(const csgc_scene *s) {
+  bool hit = (s->packet_width_f64 > 0 && s->hit_packet_f64) || s->hit_f64;
+  bool phi = (s->packet_width_f64 > 0 && s->phi_packet_f64) || s->phi_f64;
+  return hit && phi;
+}
+
+} // namespace
+
+bool renderFrame(const SceneView &view, const RenderOptions &opt, Frame &out, RenderStats *stats,
+                 std::string *error, bool withAovs, bool withColor) {
+  auto fail = [&](std::string msg) {
+    if (error) *error = std::move(msg);
+    return false;
+  };
+  if (!view.scene) return fail("no scene to render");
+  if (opt.spp < 1 || opt.spp > kMaxSpp)
+    return fail(fmt::format("samples per pixel must be between 1 and {}", kMaxSpp));
+  if (opt.threads < 0) return fail("thread count must not be negative");
+  const csgc_scene *scene = view.scene;
+  if (!hasF64(scene)) return fail("internal error: the scene table has no f64 hit or phi entry point");
+  bool useF32 = opt.precision == Precision::F32 && hasF32(scene);
+  Camera cam;
+  if (!makeCamera(view, opt, cam, error)) return false;
+
+  bool aovs = withAovs || !opt.depthPath.empty() || !opt.normalsPath.empty() ||
+              !opt.leafIdsPath.empty();
+  size_t pixels = size_t(cam.width) * size_t(cam.height);
+  out.w = cam.width;
+  out.h = cam.height;
+  out.rgb.assign(withColor ? 3 * pixels : 0, 0.0f);
+  out.depth.assign(aovs ? pixels : 0, std::numeric_limits<float>::infinity());
+  out.normals.assign(aovs ? 3 * pixels : 0, 0.0f);
+  out.leaf.assign(aovs ? pixels : 0, -1);
+
+  Job job;
+  job.view = &view;
+  job.cam = &cam;
+  job.light = lightingFor(cam);
+  job.spp = opt.spp;
+  job.color = withColor;
+  job.aovs = aovs;
+  job.extent = std::isfinite(scene->extent) && scene->extent > 0 ? scene->extent : 1.0;
+  job.out = &out;
+
+  std::optional<tbb::global_control> limit;
+  if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, size_t(opt.threads));
+  int threads = tbb::this_task_arena::max_concurrency();
+  if (opt.threads > 0) threads = std::min(threads, opt.threads);
+
+  int tilesX = (cam.width + kTile - 1) / kTile, tilesY = (cam.height + kTile - 1) / kTile;
+  int tiles = tilesX * tilesY;
+  std::atomic<int> done{0};
+  std::mutex progressMutex;
+  auto start = Clock::now();
+  auto lastReport = start;
+  auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
+
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int> &range) {
+    for (int t = range.begin(); t != range.end(); ++t) {
+      int x0 = (t % tilesX) * kTile, y0 = (t / tilesX) * kTile;
+      int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
+      if (withColor) {
+        if (useF32) shadeTile<float>(job, x0, y0, x1, y1);
+        else shadeTile<double>(job, x0, y0, x1, y1);
+      }
+      if (aovs) aovTile(job, x0, y0, x1, y1);
+      int finished = ++done;
+      if (opt.onProgress && finished < tiles) {
+        std::unique_lock lock(progressMutex, std::try_to_lock);
+        auto now = Clock::now();
+        if (lock.owns_lock() && seconds(now - lastReport) >= 0.05) {
+          lastReport = now;
+          opt.onProgress(double(finished) / tiles, seconds(now - start));
+        }
+      }
+    }
+  });
+  double elapsed = seconds(Clock::now() - start);
+  if (opt.onProgress) opt.onProgress(1.0, elapsed);
+
+  if (stats) {
+    stats->traceSeconds = elapsed;
+    stats->cameraRays = job.cameraRays;
+    stats->shadowRays = job.shadowRays;
+    stats->width = cam.width;
+    stats->height = cam.height;
+    stats->spp = opt.spp;
+    stats->threads = threads;
+  }
+  return true;
+}
+
+std::string formatStats(const RenderStats &s) {
+  uint64_t total = s.cameraRays + s.shadowRays;
+  double perSecond = s.traceSeconds > 0 ? double(total) / s.traceSeconds : 0;
+  std::string text;
+  text += fmt::format("image: {}x{}\n", s.width, s.height);
+  text += fmt::format("samples_per_pixel: {}\n", s.spp);
+  text += fmt::format("threads: {}\n", s.threads);
+  text += fmt::format("trace_seconds: {:.6f}\n", s.traceSeconds);
+  text += fmt::format("camera_rays: {}\n", s.cameraRays);
+  text += fmt::format("shadow_rays: {}\n", s.shadowRays);
+  text += fmt::format("rays_total: {}\n", total);
+  text += fmt::format("rays_per_second: {:.0f}\n", perSecond);
+  return text;
+}
+
+std::string formatProgress(double fraction, double elapsed, int barWidth) {
+  fraction = std::clamp(fraction, 0.0, 1.0);
+  int filled = int(fraction * barWidth);
+  std::string bar(size_t(filled), '=');
+  bar.resize(size_t(barWidth), ' ');
+  if (fraction >= 1) return fmt::format("\r[{}] 100% {:.1f}s", bar, elapsed);
+  std::string eta = fraction > 0 ? fmt::format("eta {:.1f}s", elapsed * (1 - fraction) / fraction)
+                                 : std::string("eta ?");
+  return fmt::format("\r[{}] {:3d}% {}", bar, int(fraction * 100), eta);
+}
+
+} // namespace csgc::render

@@ -1,0 +1,69 @@
+// shade.cpp: the lighting model of shade.h.
+#include "render/shade.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace csgc::render {
+
+namespace {
+
+// Light strengths, chosen so a lit face of the default material stays below
+// white and a face in shadow keeps its shape from fill and ambient.
+constexpr double kKey = 0.85, kFill = 0.22, kSky = 0.16, kGround = 0.06;
+constexpr double kSpecular = 0.06, kShininess = 64;
+
+} // namespace
+
+Lighting lightingFor(const Camera &cam) {
+  Lighting l;
+  l.key = normalize((-0.45) * cam.right + 0.75 * cam.up + (-0.5) * cam.forward);
+  l.fill = normalize(0.6 * cam.right + (-0.3) * cam.up + (-0.4) * cam.forward);
+  l.sky = cam.up;
+  return l;
+}
+
+Vec3 shadeSurface(const Lighting &light, const Vec3 &albedo, const Vec3 &n, const Vec3 &d,
+                  double lit) {
+  double key = std::max(0.0, dot(n, light.key)) * lit;
+  double fill = std::max(0.0, dot(n, light.fill));
+  double hemi = 0.5 + 0.5 * dot(n, light.sky);
+  double ambient = kGround + (kSky - kGround) * hemi;
+  double diffuse = kKey * key + kFill * fill + ambient;
+  double spec = 0;
+  if (key > 0) {
+    Vec3 h = normalize(light.key - d); // half vector between light and viewer
+    spec = kSpecular * lit * std::pow(std::max(0.0, dot(n, h)), kShininess);
+  }
+  return {albedo[0] * diffuse + spec, albedo[1] * diffuse + spec, albedo[2] * diffuse + spec};
+}
+
+Vec3 background(double y, int height) {
+  static const Vec3 top{srgbToLinear(0.70), srgbToLinear(0.77), srgbToLinear(0.86)};
+  static const Vec3 bottom{srgbToLinear(0.95), srgbToLinear(0.95), srgbToLinear(0.96)};
+  double s = std::clamp(y / height, 0.0, 1.0);
+  return (1 - s) * top + s * bottom;
+}
+
+Vec3 defaultAlbedo() {
+  return {srgbToLinear(0xf9 / 255.0), srgbToLinear(0xd7 / 255.0), srgbToLinear(0x2c / 255.0)};
+}
+
+double srgbToLinear(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+double linearToSrgb(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
+
+double shadowOffset(const Vec3 &p, double extent, double t, double machineEps) {
+  double scale = std::max({std::fabs(p[0]), std::fabs(p[1]), std::fabs(p[2])});
+  if (std::isfinite(extent)) scale = std::max(scale, extent);
+  if (std::isfinite(t)) scale = std::max(scale, std::fabs(t));
+  return (1 + scale) * 1024 * machineEps;
+}
+
+} // namespace csgc::render

@@ -1,0 +1,258 @@
+// interp_kernels.cpp: the shared kernels on their own, in all three
+// precisions: span algebra and its regularization (both sides of the
+// tolerance), first crossings, the box cull and the half-space edge cases.
+#include "runtime/kernels/kernels.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+using namespace csgc::kernels;
+
+namespace {
+
+template <class T> Span<T> sp(T t0, T t1, int32_t tag0 = 0, int32_t tag1 = 0) { return {t0, t1, tag0, tag1}; }
+
+template <class T> std::vector<Span<T>> run(int op, std::vector<Span<T>> a, std::vector<Span<T>> b, T extent = 1) {
+  std::vector<Span<T>> out(a.size() + b.size() + 1);
+  int32_t n = 0;
+  const int32_t na = static_cast<int32_t>(a.size()), nb = static_cast<int32_t>(b.size());
+  if (op == 0)
+    n = spanUnion(a.data(), na, b.data(), nb, out.data(), extent);
+  else if (op == 1)
+    n = spanIntersection(a.data(), na, b.data(), nb, out.data(), extent);
+  else
+    n = spanDifference(a.data(), na, b.data(), nb, out.data(), extent);
+  out.resize(n);
+  return out;
+}
+enum { U = 0, I = 1, D = 2 };
+
+} // namespace
+
+TEMPLATE_TEST_CASE("kernels: span algebra", "[kernels]", float, double, long double) {
+  using T = TestType;
+  const T inf = std::numeric_limits<T>::infinity();
+  SECTION("union merges overlaps and keeps the outer tags") {
+    auto r = run<T>(U, {sp<T>(0, 2, 1, 2), sp<T>(5, 6, 3, 4)}, {sp<T>(1, 3, 5, 6)});
+    REQUIRE(r.size() == 2);
+    CHECK(r[0].t0 == 0);
+    CHECK(r[0].t1 == 3);
+    CHECK(r[0].tag0 == 1);
+    CHECK(r[0].tag1 == 6);
+    CHECK(r[1].t0 == 5);
+  }
+  SECTION("union of a span inside another") {
+    auto r = run<T>(U, {sp<T>(0, 10, 1, 2)}, {sp<T>(2, 3, 5, 6)});
+    REQUIRE(r.size() == 1);
+    CHECK(r[0].t1 == 10);
+    CHECK(r[0].tag1 == 2);
+  }
+  SECTION("intersection, two-pointer") {
+    auto r = run<T>(I, {sp<T>(0, 2, 1, 2), sp<T>(3, 5, 3, 4)}, {sp<T>(1, 4, 5, 6)});
+    REQUIRE(r.size() == 2);
+    CHECK(r[0].t0 == 1);
+    CHECK(r[0].tag0 == 5);
+    CHECK(r[0].t1 == 2);
+    CHECK(r[0].tag1 == 2);
+    CHECK(r[1].t0 == 3);
+    CHECK(r[1].t1 == 4);
+    CHECK(r[1].tag1 == 6);
+  }
+  SECTION("difference flips the tags it takes from b") {
+    auto r = run<T>(D, {sp<T>(0, 10, 2, 4)}, {sp<T>(2, 3, 6, 8), sp<T>(5, 12, 10, 12)});
+    REQUIRE(r.size() == 2);
+    CHECK(r[0].t0 == 0);
+    CHECK(r[0].t1 == 2);
+    CHECK(r[0].tag1 == 7);
+    CHECK(r[1].t0 == 3);
+    CHECK(r[1].tag0 == 9);
+    CHECK(r[1].t1 == 5);
+    CHECK(r[1].tag1 == 11);
+  }
+  SECTION("difference with b covering a, and across several a spans") {
+    CHECK(run<T>(D, {sp<T>(1, 2)}, {sp<T>(0, 3)}).empty());
+    auto r = run<T>(D, {sp<T>(0, 2, 2, 2), sp<T>(3, 5, 2, 2)}, {sp<T>(1, 4, 6, 8)});
+    REQUIRE(r.size() == 2);
+    CHECK(r[0].t1 == 1);
+    CHECK(r[1].t0 == 4);
+    CHECK(r[1].tag0 == 9);
+  }
+  SECTION("infinite spans") {
+    auto r = run<T>(D, {sp<T>(-inf, inf, -1, -1)}, {sp<T>(1, 2, 4, 6)});
+    REQUIRE(r.size() == 2);
+    CHECK(r[0].t0 == -inf);
+    CHECK(r[0].tag0 == -1);
+    CHECK(r[0].tag1 == 5);
+    CHECK(r[1].t1 == inf);
+    auto u = run<T>(U, {sp<T>(-inf, 0, -1, 2)}, {sp<T>(0, inf, 4, -1)});
+    REQUIRE(u.size() == 1);
+    CHECK(u[0].t0 == -inf);
+    CHECK(u[0].t1 == inf);
+    CHECK(run<T>(I, {sp<T>(-inf, 0)}, {sp<T>(1, inf)}).empty());
+  }
+}
+
+TEMPLATE_TEST_CASE("kernels: regularization on both sides of the tolerance", "[kernels]", float, double,
+                   long double) {
+  using T = TestType;
+  const T extent = 10;
+  const T t = 7;
+  const T tol = tolerance(t, extent);
+  REQUIRE(tol > 0);
+  REQUIRE(tol == T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * extent);
+  CHECK(tolerance(T(1000), extent) == T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * 1000);
+  SECTION("a gap within the tolerance is closed, one of 4x survives") {
+    CHECK(run<T>(U, {sp<T>(1, t)}, {sp<T>(t + tol / 2, 9)}, extent).size() == 1);
+    CHECK(run<T>(U, {sp<T>(1, t)}, {sp<T>(t + 4 * tol, 9)}, extent).size() == 2);
+    // a difference leaving a thin gap
+    CHECK(run<T>(D, {sp<T>(1, 9)}, {sp<T>(t, t + tol / 2)}, extent).size() == 1);
+    CHECK(run<T>(D, {sp<T>(1, 9)}, {sp<T>(t, t + 4 * tol)}, extent).size() == 2);
+  }
+  SECTION("a sliver within the tolerance is dropped, one of 4x survives") {
+    CHECK(run<T>(I, {sp<T>(1, t)}, {sp<T>(t - tol / 2, 9)}, extent).empty());
+    CHECK(run<T>(I, {sp<T>(1, t)}, {sp<T>(t - 4 * tol, 9)}, extent).size() == 1);
+    CHECK(run<T>(D, {sp<T>(1, t)}, {sp<T>(1 + tol / 2, 9)}, extent).empty());
+    CHECK(run<T>(D, {sp<T>(1, t)}, {sp<T>(1 + 4 * tol, 9)}, extent).size() == 1);
+  }
+  SECTION("convexEnd drops points and tangent touches") {
+    Span<T> s;
+    convexBegin(s);
+    convexAdd(s, T(2), T(2), 0);
+    CHECK_FALSE(convexEnd(s, extent));
+    convexBegin(s);
+    convexAdd(s, T(2), T(2) + tol / 2, 0);
+    CHECK_FALSE(convexEnd(s, extent));
+    convexBegin(s);
+    convexAdd(s, T(2), T(2) + 4 * tol, 0);
+    CHECK(convexEnd(s, extent));
+    convexBegin(s);
+    CHECK(convexEnd(s, extent)); // the whole line
+  }
+}
+
+TEMPLATE_TEST_CASE("kernels: convex leaf keeps the winning tags", "[kernels]", float, double, long double) {
+  using T = TestType;
+  Span<T> s;
+  convexBegin(s);
+  convexAdd(s, T(1), T(5), 0);
+  convexAdd(s, T(2), T(9), 2);
+  convexAdd(s, -std::numeric_limits<T>::infinity(), T(4), 4);
+  CHECK(s.t0 == 2);
+  CHECK(s.tag0 == 2);
+  CHECK(s.t1 == 4);
+  CHECK(s.tag1 == 4);
+  // A missing part (t0 = +inf, t1 = -inf) empties the leaf without a branch.
+  T m0, m1;
+  const T o[3] = {0, 0, 5}, d[3] = {1, 0, 0};
+  CHECK_FALSE(halfSpaceInterval(o, d, T(0), T(0), T(1), T(1), m0, m1));
+  convexAdd(s, m0, m1, 6);
+  CHECK_FALSE(convexEnd(s, T(1)));
+}
+
+TEMPLATE_TEST_CASE("kernels: first crossing", "[kernels]", float, double, long double) {
+  using T = TestType;
+  const T inf = std::numeric_limits<T>::infinity();
+  const T extent = 1;
+  std::vector<Span<T>> s{sp<T>(-inf, -1, -1, 2), sp<T>(1, 2, 4, 6), sp<T>(3, inf, 8, -1)};
+  int32_t tag = 0, entering = 0;
+  CHECK(firstCrossing(s.data(), 3, T(-5), extent, &tag, &entering) == -1);
+  CHECK(tag == 2);
+  CHECK(entering == 0);
+  CHECK(firstCrossing(s.data(), 3, T(0), extent, &tag, &entering) == 1);
+  CHECK(entering == 1);
+  CHECK(firstCrossing(s.data(), 3, T(1.5), extent, &tag, &entering) == 2);
+  CHECK(tag == 6);
+  CHECK(firstCrossing(s.data(), 3, T(2.5), extent, &tag, &entering) == 3);
+  CHECK(firstCrossing(s.data(), 3, T(4), extent, &tag, &entering) == inf); // infinite ends don't count
+  CHECK(tag == -1);
+  // Within the tolerance below tmin: counts, reported as tmin.
+  const T tol = tolerance(T(2), extent);
+  CHECK(firstCrossing(s.data(), 3, T(2) + tol / 2, extent, &tag, &entering) == T(2) + tol / 2);
+  CHECK(tag == 6);
+  CHECK(firstCrossing(s.data(), 3, T(2) + 4 * tol, extent, &tag, &entering) == 3);
+}
+
+TEMPLATE_TEST_CASE("kernels: line against box", "[kernels]", float, double, long double) {
+  using T = TestType;
+  const T inf = std::numeric_limits<T>::infinity();
+  const T lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+  const T o[3] = {-1, 0.5, 0.5};
+  const T dx[3] = {1, 0, 0}, dxm[3] = {1, -T(0), -T(0)}, dback[3] = {-1, 0, 0};
+  CHECK_FALSE(lineMissesBox(o, dx, lo, hi));
+  CHECK_FALSE(lineMissesBox(o, dxm, lo, hi));
+  CHECK_FALSE(lineMissesBox(o, dback, lo, hi)); // whole line, not a ray
+  const T above[3] = {-1, 1.5, 0.5};
+  CHECK(lineMissesBox(above, dx, lo, hi));
+  CHECK(lineMissesBox(above, dxm, lo, hi));
+  // Origin exactly on a slab plane with a zero component: no 0 * inf NaN.
+  const T onPlane[3] = {-1, 1, 0};
+  CHECK_FALSE(lineMissesBox(onPlane, dx, lo, hi));
+  CHECK_FALSE(lineMissesBox(onPlane, dxm, lo, hi));
+  // A subnormal component whose reciprocal overflows.
+  const T tiny = std::numeric_limits<T>::denorm_min();
+  const T dt[3] = {1, -tiny, 0}; // y falls below 1 at once: inside over x in [0, 1]
+  CHECK_FALSE(lineMissesBox(onPlane, dt, lo, hi));
+  // Unbounded and empty boxes.
+  const T ilo[3] = {-inf, -inf, 0}, ihi[3] = {inf, inf, inf};
+  const T dz[3] = {0.3, 0.4, -1};
+  CHECK_FALSE(lineMissesBox(o, dz, ilo, ihi));
+  const T elo[3] = {inf, inf, inf}, ehi[3] = {-inf, -inf, -inf};
+  CHECK(lineMissesBox(o, dz, elo, ehi));
+  CHECK(lineMissesBox(o, dx, elo, ehi));
+  // A diagonal that only grazes the corner (1, 1): kept (conservative).
+  const T oc[3] = {0, 2, 0.5}, dc[3] = {1, -1, 0};
+  CHECK_FALSE(lineMissesBox(oc, dc, lo, hi));
+  const T od[3] = {0, 2.01, 0.5};
+  CHECK(lineMissesBox(od, dc, lo, hi));
+}
+
+TEMPLATE_TEST_CASE("kernels: half-space edge cases", "[kernels]", float, double, long double) {
+  using T = TestType;
+  const T inf = std::numeric_limits<T>::infinity();
+  T t0, t1;
+  // In the plane z = 0 of {z <= 0} with +0 and -0 direction components and
+  // origins at +-1e-30.
+  for (T z0 : {T(0), -T(0)}) {
+    const T o[3] = {0, 0, 0}, d[3] = {1, 0, z0};
+    CHECK(halfSpaceInterval(o, d, T(0), T(0), T(1), T(0), t0, t1));
+    CHECK(t0 == -inf);
+    CHECK(t1 == inf);
+    const T above[3] = {0, 0, T(1e-30)}, below[3] = {0, 0, T(-1e-30)};
+    CHECK_FALSE(halfSpaceInterval(above, d, T(0), T(0), T(1), T(0), t0, t1));
+    CHECK_FALSE(std::isnan(t0));
+    CHECK(halfSpaceInterval(below, d, T(0), T(0), T(1), T(0), t0, t1));
+  }
+  const T o[3] = {0, 0, 5}, down[3] = {0, 0, -2}, up[3] = {0, 0, 2};
+  CHECK(halfSpaceInterval(o, down, T(0), T(0), T(1), T(1), t0, t1));
+  CHECK(t0 == 2);
+  CHECK(t1 == inf);
+  CHECK(halfSpaceInterval(o, up, T(0), T(0), T(1), T(1), t0, t1));
+  CHECK(t0 == -inf);
+  CHECK(t1 == -2);
+}
+
+TEMPLATE_TEST_CASE("kernels: normals", "[kernels]", float, double, long double) {
+  using T = TestType;
+  T n[3];
+  const T x[3] = {3, 4, 7};
+  sphereNormal(x, T(0), T(0), T(7), n);
+  CHECK(n[0] == Approx(0.6));
+  CHECK(n[1] == Approx(0.8));
+  cylinderNormal(x, T(0), T(0), T(0), T(0), T(0), T(1), n);
+  CHECK(n[0] == Approx(0.6));
+  CHECK(n[2] == Approx(0).margin(1e-6));
+  const T onAxis[3] = {0, 0, 3};
+  cylinderNormal(onAxis, T(0), T(0), T(0), T(0), T(0), T(1), n); // degenerate: still unit
+  CHECK(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == Approx(1));
+  CHECK(n[2] == 0);
+  const T onCone[3] = {1, 0, 1};
+  coneNormal(onCone, T(0), T(0), T(0), T(0), T(0), T(1), T(std::sqrt(0.5L)), n);
+  CHECK(n[0] == Approx(std::sqrt(0.5)));
+  CHECK(n[2] == Approx(-std::sqrt(0.5)));
+  const T apex[3] = {0, 0, 0};
+  coneNormal(apex, T(0), T(0), T(0), T(0), T(0), T(1), T(0.5), n);
+  CHECK(n[2] == -1);
+}

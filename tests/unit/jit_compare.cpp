@@ -1,0 +1,226 @@
+// jit_compare.cpp: the JIT against the reference interpreter on random rays.
+//
+// Both run the same kernels in the same order, so with FMA off the f64 JIT
+// must match the f64 interpreter to a few ulps (in practice bit for bit);
+// f32 and the FMA mode are held to the engine tolerance instead.
+#include "compiler/interp/interp_backend.h"
+#include "compiler/jit/jit.h"
+#include "jit_scenes.h"
+#include "runtime/kernels/kernels.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+using namespace csgc;
+using namespace csgc::test;
+
+namespace {
+
+template <class T> bool withinUlps(T a, T b, int ulps) {
+  if (std::isinf(a) || std::isinf(b))
+    return a == b;
+  T scale = std::max({std::fabs(a), std::fabs(b), std::numeric_limits<T>::min()});
+  return std::fabs(a - b) <= ulps * std::numeric_limits<T>::epsilon() * scale;
+}
+
+template <class T> struct Api;
+template <> struct Api<double> {
+  using Hit = csgc_hit_f64;
+  using Cross = csgc_crossing_f64;
+  static double phi(const csgc_scene &s, const double *o, const double *d, double tmin) {
+    return s.phi_f64(s.self, o, d, tmin);
+  }
+  static int32_t hit(const csgc_scene &s, const double *o, const double *d, double tmin, Hit *h) {
+    return s.hit_f64(s.self, o, d, tmin, h);
+  }
+  static int32_t cross(const csgc_scene &s, const double *o, const double *d, double tmin, Cross *c, int32_t n) {
+    return s.crossings_f64(s.self, o, d, tmin, c, n);
+  }
+};
+template <> struct Api<float> {
+  using Hit = csgc_hit_f32;
+  using Cross = csgc_crossing_f32;
+  static float phi(const csgc_scene &s, const float *o, const float *d, float tmin) {
+    return s.phi_f32(s.self, o, d, tmin);
+  }
+  static int32_t hit(const csgc_scene &s, const float *o, const float *d, float tmin, Hit *h) {
+    return s.hit_f32(s.self, o, d, tmin, h);
+  }
+  static int32_t cross(const csgc_scene &s, const float *o, const float *d, float tmin, Cross *c, int32_t n) {
+    return s.crossings_f32(s.self, o, d, tmin, c, n);
+  }
+};
+
+// Compares every scalar answer of two tables on the rays; `ulps` < 0 means
+// "within the engine tolerance" rather than a number of ulps. Returns how
+// many rays hit, so callers can check the rays were not all misses.
+template <class T>
+int compareTables(const csgc_scene &ref, const csgc_scene &jit, const std::vector<TestRay> &rays, int ulps) {
+  using A = Api<T>;
+  const T extent = static_cast<T>(ref.extent);
+  auto same = [&](T a, T b) {
+    if (ulps >= 0)
+      return withinUlps(a, b, ulps);
+    if (std::isinf(a) || std::isinf(b))
+      return a == b;
+    return std::fabs(a - b) <= 64 * kernels::tolerance(std::max(std::fabs(a), std::fabs(b)), extent);
+  };
+  int hits = 0;
+  std::vector<typename A::Cross> cr(ref.max_crossings + 1), cj(jit.max_crossings + 1);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    T o[3], d[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = static_cast<T>(rays[i].o[k]);
+      d[k] = static_cast<T>(rays[i].d[k]);
+    }
+    for (T tmin : {T(0), T(0.75)}) {
+      INFO("ray " << i << " tmin " << tmin);
+      T pr = A::phi(ref, o, d, tmin), pj = A::phi(jit, o, d, tmin);
+      CHECK(same(pr, pj));
+      typename A::Hit hr{}, hj{};
+      int32_t gr = A::hit(ref, o, d, tmin, &hr), gj = A::hit(jit, o, d, tmin, &hj);
+      CHECK(gr == gj);
+      if (gr && gj) {
+        ++hits;
+        CHECK(same(hr.t, hj.t));
+        CHECK(hr.leaf == hj.leaf);
+        for (int k = 0; k < 3; ++k)
+          CHECK(std::fabs(hr.normal[k] - hj.normal[k]) <= (ulps >= 0 ? T(1e-12) : T(1e-3)));
+      } else {
+        CHECK(hj.leaf == -1);
+      }
+      int32_t nr = A::cross(ref, o, d, tmin, cr.data(), static_cast<int32_t>(cr.size()));
+      int32_t nj = A::cross(jit, o, d, tmin, cj.data(), static_cast<int32_t>(cj.size()));
+      REQUIRE(nr == nj);
+      for (int32_t c = 0; c < nj; ++c) {
+        CHECK(same(cr[c].t, cj[c].t));
+        CHECK(cr[c].leaf == cj[c].leaf);
+        CHECK(cr[c].entering == cj[c].entering);
+      }
+    }
+  }
+  return hits;
+}
+
+} // namespace
+
+TEST_CASE("jit: f64 equals the interpreter to a few ulps on random rays", "[jit]") {
+  std::vector<TestRay> rays = randomRays(300, 7);
+  for (const ir::Scene &scene : jitTestScenes()) {
+    INFO("scene " << scene.name);
+    std::string error;
+    auto jit = jit::compileScene(scene, {}, &error);
+    INFO(error);
+    REQUIRE(jit);
+    auto ref = makeInterpreterBackend(scene);
+    int hits = compareTables<double>(ref->table(), jit->table(), rays, 4);
+    CHECK(hits > 100); // the rays really exercise the scene
+    CHECK(hits < 2 * static_cast<int>(rays.size()));
+  }
+}
+
+TEST_CASE("jit: f32 agrees with the interpreter", "[jit]") {
+  std::vector<TestRay> rays = randomRays(200, 11);
+  for (const ir::Scene &scene : jitTestScenes()) {
+    INFO("scene " << scene.name);
+    std::string error;
+    auto jit = jit::compileScene(scene, {}, &error);
+    REQUIRE(jit);
+    auto ref = makeInterpreterBackend(scene);
+    CHECK(compareTables<float>(ref->table(), jit->table(), rays, 4) > 50);
+  }
+}
+
+TEST_CASE("jit: FMA mode and lower optimization levels agree within the tolerance", "[jit]") {
+  std::vector<TestRay> rays = randomRays(100, 13);
+  const ir::Scene scene = jitTestScenes()[1];
+  auto ref = makeInterpreterBackend(scene);
+  for (auto [fma, level] : {std::pair{true, 3}, std::pair{false, 0}, std::pair{false, 1}}) {
+    INFO("fma " << fma << " O" << level);
+    jit::JitOptions opt;
+    opt.fma = fma;
+    opt.optLevel = level;
+    std::string error;
+    auto jit = jit::compileScene(scene, opt, &error);
+    INFO(error);
+    REQUIRE(jit);
+    compareTables<double>(ref->table(), jit->table(), rays, fma ? -1 : 4);
+    compareTables<float>(ref->table(), jit->table(), rays, -1);
+  }
+}
+
+TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
+  const ir::Scene scene = jitTestScenes()[2];
+  std::string error;
+  auto jit = jit::compileScene(scene, {}, &error);
+  REQUIRE(jit);
+  const csgc_scene &s = jit->table();
+  jit::PacketWidths w = jit::packetWidths({}, &error);
+  CHECK(s.packet_width_f64 == w.f64);
+  CHECK(s.packet_width_f32 == w.f32);
+  std::vector<TestRay> rays = randomRays(s.packet_width_f32, 17);
+  const int W = s.packet_width_f64, V = s.packet_width_f32;
+  std::vector<double> rd(6 * W), outd(4 * W), td(W);
+  std::vector<float> rf(6 * V), outf(4 * V), tf(V);
+  std::vector<int32_t> leafd(W), leaff(V);
+  for (int l = 0; l < V; ++l)
+    for (int k = 0; k < 3; ++k) {
+      if (l < W) {
+        rd[k * W + l] = rays[l].o[k];
+        rd[(3 + k) * W + l] = rays[l].d[k];
+      }
+      rf[k * V + l] = static_cast<float>(rays[l].o[k]);
+      rf[(3 + k) * V + l] = static_cast<float>(rays[l].d[k]);
+    }
+  s.phi_packet_f64(s.self, rd.data(), 0, td.data());
+  s.hit_packet_f64(s.self, rd.data(), 0, outd.data(), leafd.data());
+  s.phi_packet_f32(s.self, rf.data(), 0, tf.data());
+  s.hit_packet_f32(s.self, rf.data(), 0, outf.data(), leaff.data());
+  int hits = 0;
+  for (int l = 0; l < V; ++l) {
+    INFO("lane " << l);
+    if (l < W) {
+      double o[3] = {rd[l], rd[W + l], rd[2 * W + l]}, d[3] = {rd[3 * W + l], rd[4 * W + l], rd[5 * W + l]};
+      csgc_hit_f64 h{};
+      s.hit_f64(s.self, o, d, 0, &h);
+      CHECK(td[l] == s.phi_f64(s.self, o, d, 0));
+      CHECK(outd[l] == h.t);
+      CHECK(leafd[l] == h.leaf);
+      for (int k = 0; k < 3; ++k)
+        CHECK(outd[(1 + k) * W + l] == h.normal[k]);
+      hits += h.leaf >= 0;
+    }
+    float o[3] = {rf[l], rf[V + l], rf[2 * V + l]}, d[3] = {rf[3 * V + l], rf[4 * V + l], rf[5 * V + l]};
+    csgc_hit_f32 h{};
+    s.hit_f32(s.self, o, d, 0, &h);
+    CHECK(tf[l] == s.phi_f32(s.self, o, d, 0));
+    CHECK(outf[l] == h.t);
+    CHECK(leaff[l] == h.leaf);
+    for (int k = 0; k < 3; ++k)
+      CHECK(outf[(1 + k) * V + l] == h.normal[k]);
+  }
+  CHECK(hits > 0);
+}
+
+TEST_CASE("jit: crossings respect a small capacity and report the full count", "[jit]") {
+  const ir::Scene scene = jitTestScenes()[2];
+  std::string error;
+  auto jit = jit::compileScene(scene, {}, &error);
+  REQUIRE(jit);
+  const csgc_scene &s = jit->table();
+  // Along x through the four bites at z = 0.4: many crossings.
+  double o[3] = {-5, 0, 0.4}, d[3] = {1, 0, 0};
+  std::vector<csgc_crossing_f64> all(s.max_crossings);
+  int32_t n = s.crossings_f64(s.self, o, d, 0, all.data(), s.max_crossings);
+  REQUIRE(n > 4);
+  csgc_crossing_f64 two[3];
+  two[2].t = -123;
+  CHECK(s.crossings_f64(s.self, o, d, 0, two, 2) == n);
+  CHECK(two[0].t == all[0].t);
+  CHECK(two[1].t == all[1].t);
+  CHECK(two[2].t == -123); // nothing written past the capacity
+  CHECK(all[0].entering == 1);
+  CHECK(all[1].entering == 0);
+}

@@ -1,0 +1,81 @@
+// jit_scenes.h: hand-built scenes and random rays shared by the JIT tests.
+#pragma once
+
+#include "scene_builder.h"
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace csgc::test {
+
+// Every kind of part, mapped and folded leaves, and all three booleans nested.
+inline std::vector<ir::Scene> jitTestScenes() {
+  std::vector<ir::Scene> scenes;
+  {
+    SceneBuilder b;
+    int box = b.box({-1, -1, -1}, {1, 1, 1});
+    int ball = b.sphere({0, 0, 0}, 1.3);
+    int hole = b.cylinder({0, 0, -2}, 4, 0.5);
+    int rounded = b.intersect({box, ball});
+    b.subtract({rounded, hole});
+    scenes.push_back(b.finish(-1, "rounded box with a hole"));
+  }
+  {
+    SceneBuilder b;
+    int ellipsoid = b.mapped(b.sphere({0, 0, 0}, 1), scaling(2, 0.5, 1));
+    int tilted = b.folded(b.box({0, 0, 0}, {1, 1, 1}), rotationZ(30));
+    int cone = b.cone({0, 0, 3}, {0, 0, -1}, 20);
+    int floor = b.halfSpace({0, 0, -1}, 0.5); // z >= -0.5
+    int conePiece = b.intersect({cone, floor, b.box({-3, -3, -1}, {3, 3, 4})});
+    int frustum = b.frustum({3, 0, 0}, 1, 1, 0.4);
+    int shifted = b.mapped(b.cylinder({0, 0, 0}, 1, 0.3), translation(-3, 0.5, 0.25));
+    b.unite({ellipsoid, tilted, conePiece, frustum, shifted});
+    scenes.push_back(b.finish(-1, "mixed union"));
+  }
+  {
+    SceneBuilder b;
+    int slab = b.box({-2, -2, -0.5}, {2, 2, 0.5});
+    std::vector<int> cutters;
+    for (int i = 0; i < 4; ++i)
+      cutters.push_back(b.sphere({-1.5 + i, 0, 0.5}, 0.45));
+    int pipe = b.infiniteCylinder({0, 1, 0}, {1, 0, 0}, 0.3);
+    cutters.push_back(pipe);
+    int cut = b.subtract([&] {
+      std::vector<int> k{slab};
+      k.insert(k.end(), cutters.begin(), cutters.end());
+      return k;
+    }());
+    int post = b.mapped(b.box({-0.2, -0.2, 0}, {0.2, 0.2, 2}), rotationZ(45));
+    b.unite({cut, post});
+    scenes.push_back(b.finish(-1, "slab with bites"));
+  }
+  return scenes;
+}
+
+struct TestRay {
+  double o[3], d[3];
+};
+
+// Rays from a box around the scene towards points near its middle, so most
+// of them meet something; directions are not unit length (t is in |d|).
+inline std::vector<TestRay> randomRays(int count, unsigned seed, double reach = 6) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<TestRay> rays;
+  for (int i = 0; i < count; ++i) {
+    TestRay r;
+    double target[3];
+    for (int k = 0; k < 3; ++k) {
+      r.o[k] = reach * u(rng);
+      target[k] = 1.5 * u(rng);
+    }
+    double scale = 0.5 + 1.5 * (u(rng) + 1) / 2;
+    for (int k = 0; k < 3; ++k)
+      r.d[k] = (target[k] - r.o[k]) * scale / 6;
+    rays.push_back(r);
+  }
+  return rays;
+}
+
+} // namespace csgc::test

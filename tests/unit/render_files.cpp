@@ -1,0 +1,154 @@
+// render_files.cpp: images written through OpenImageIO, and output errors.
+#include "render/shade.h"
+#include "tests/unit/render_support.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <unistd.h>
+
+using namespace csgc::render;
+using namespace csgc::render::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh, empty directory for one test, removed afterwards.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const char *name) {
+    path = fs::temp_directory_path() / fmt::format("csgc-render-{}-{}", name, getpid());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const char *file) const { return (path / file).string(); }
+  size_t entries() const {
+    size_t n = 0;
+    for (auto &e : fs::directory_iterator(path)) n += bool(e.path().c_str());
+    return n;
+  }
+};
+
+RenderOptions smallView() {
+  RenderOptions opt;
+  opt.width = 40;
+  opt.height = 30;
+  opt.eye = Vec3{3, -7, 4};
+  opt.lookAt = Vec3{0, 0, -0.5};
+  return opt;
+}
+
+std::vector<float> readImage(const std::string &path, OIIO::ImageSpec &spec) {
+  auto in = OIIO::ImageInput::open(path);
+  REQUIRE(in);
+  spec = in->spec();
+  std::vector<float> pixels(size_t(spec.width) * spec.height * spec.nchannels);
+  REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()));
+  in->close();
+  return pixels;
+}
+
+} // namespace
+
+TEST_CASE("render files: png, exr and the AOVs read back", "[render]") {
+  TempDir dir("write");
+  MockScene m;
+  m.hasPlane = true;
+  m.build();
+  SceneView view = viewOf(m);
+  RenderOptions opt = smallView();
+  opt.output = dir / "picture.png";
+  opt.depthPath = dir / "depth.exr";
+  opt.normalsPath = dir / "normals.exr";
+  opt.leafIdsPath = dir / "ids.tif";
+  RenderStats stats;
+  std::string error;
+  REQUIRE(renderToFiles(view, opt, &stats, &error));
+  CHECK(dir.entries() == 4); // no temporary file left behind
+
+  Frame frame;
+  REQUIRE(renderFrame(view, opt, frame, nullptr, &error));
+
+  OIIO::ImageSpec spec;
+  std::vector<float> png = readImage(opt.output, spec);
+  CHECK(spec.width == 40);
+  CHECK(spec.height == 30);
+  CHECK(spec.nchannels == 3);
+  CHECK(spec.format == OIIO::TypeDesc::UINT8);
+  double worst = 0;
+  for (size_t k = 0; k < png.size(); ++k)
+    worst = std::max(worst, std::fabs(png[k] - linearToSrgb(frame.rgb[k])));
+  CHECK(worst < 1.6 / 255); // sRGB-encoded, within the one-step dither
+
+  std::vector<float> depth = readImage(opt.depthPath, spec);
+  CHECK(spec.nchannels == 1);
+  CHECK(spec.format == OIIO::TypeDesc::FLOAT);
+  CHECK(depth == frame.depth);
+
+  std::vector<float> normals = readImage(opt.normalsPath, spec);
+  CHECK(spec.nchannels == 3);
+  CHECK(normals == frame.normals);
+
+  auto in = OIIO::ImageInput::open(opt.leafIdsPath);
+  REQUIRE(in);
+  CHECK(in->spec().nchannels == 1);
+  CHECK(in->spec().format == OIIO::TypeDesc::INT32);
+  std::vector<int32_t> ids(frame.leaf.size());
+  REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::INT32, ids.data()));
+  in->close();
+  CHECK(ids == frame.leaf);
+
+  // Colour to exr stays linear float.
+  opt = smallView();
+  opt.output = dir / "linear.exr";
+  REQUIRE(renderToFiles(view, opt, nullptr, &error));
+  std::vector<float> exr = readImage(opt.output, spec);
+  CHECK(spec.format == OIIO::TypeDesc::FLOAT);
+  CHECK(exr == frame.rgb);
+}
+
+TEST_CASE("render files: bad outputs fail before any work and leave no file", "[render]") {
+  TempDir dir("errors");
+  MockScene m;
+  m.build();
+  SceneView view = viewOf(m);
+  struct Case {
+    std::string output, depth, message;
+  };
+  std::vector<Case> cases = {
+      {dir / "picture.xyz", "", "unknown image format '.xyz'"},
+      {dir / "picture", "", "no file extension"},
+      {dir / "missing/picture.png", "", "does not exist"},
+      {dir / "ok.png", dir / "depth.png", "cannot hold float data"},
+      {dir / "same.exr", dir / "same.exr", "is given for both"},
+      {"", "", "no output image given"},
+  };
+  for (const Case &c : cases) {
+    RenderOptions opt = smallView();
+    opt.output = c.output;
+    opt.depthPath = c.depth;
+    m.resetCounts();
+    std::string error;
+    INFO(c.output << " / " << c.depth);
+    CHECK_FALSE(renderToFiles(view, opt, nullptr, &error));
+    CHECK(error.find(c.message) != std::string::npos);
+    CHECK(error.rfind("cannot write", 0) == (c.output.empty() ? std::string::npos : 0));
+    CHECK(m.packetCalls + m.scalarCalls == 0);
+    CHECK(dir.entries() == 0);
+  }
+
+  // A directory where a file is wanted.
+  fs::create_directories(dir.path / "taken.png");
+  RenderOptions opt = smallView();
+  opt.output = dir / "taken.png";
+  std::string error;
+  CHECK_FALSE(renderToFiles(view, opt, nullptr, &error));
+  CHECK(error.find("is a directory") != std::string::npos);
+
+  // A parent that is a file.
+  opt.output = "/dev/null/picture.png";
+  CHECK_FALSE(renderToFiles(view, opt, nullptr, &error));
+  CHECK(error.rfind("cannot write image '/dev/null/picture.png':", 0) == 0);
+}
