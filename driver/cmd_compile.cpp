@@ -16,6 +16,7 @@ Command addCompile(CLI::App &app) {
   struct Args {
     std::string path, object, header, prefix = "scene", precision = "both", cpu = "native", target;
     bool fma = false;
+    CheckOptions check;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->path, "the .csg file")->required();
@@ -27,8 +28,9 @@ Command addCompile(CLI::App &app) {
   cmd->add_option("--cpu", a->cpu, "native (default), generic, or an LLVM CPU name such as znver4");
   cmd->add_option("--target", a->target, "an LLVM target triple (default: the host's)");
   cmd->add_flag("--fma", a->fma, "allow FMA contraction");
+  addFacetsOption(*cmd, a->check);
   return [a] {
-    auto c = compileFile(a->path);
+    auto c = compileFile(a->path, StopAfter::Lower, a->check);
     if (!c || !c->scene)
       return 1;
     bool identifier = !a->prefix.empty() && !std::isdigit(static_cast<unsigned char>(a->prefix[0]));

@@ -14,6 +14,7 @@ Command addDump(CLI::App &app) {
   struct Args {
     std::string path;
     bool ast = false, ir = false, llvm = false, asmText = false;
+    CheckOptions check;
   };
   auto a = std::make_shared<Args>();
   auto *group = cmd->add_option_group("what", "what to print (one of)");
@@ -23,8 +24,9 @@ Command addDump(CLI::App &app) {
   group->add_flag("--asm", a->asmText, "the generated assembly for this host");
   group->require_option(1);
   cmd->add_option("FILE", a->path, "the .csg file")->required();
+  addFacetsOption(*cmd, a->check);
   return [a] {
-    auto c = compileFile(a->path, a->ast ? StopAfter::Parse : StopAfter::Lower);
+    auto c = compileFile(a->path, a->ast ? StopAfter::Parse : StopAfter::Lower, a->check);
     if (!c || c->diags.hasErrors())
       return 1;
     if (a->ast) {

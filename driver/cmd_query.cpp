@@ -20,6 +20,7 @@ struct QueryArgs {
   bool normal = false;
   bool all = false;
   double tmin = 0;
+  CheckOptions check;
 };
 
 // One answer: t, normal, entering, per crossing.
@@ -195,8 +196,9 @@ Command addQuery(CLI::App &app) {
   cmd->add_flag("--normal", a->normal, "append the outward unit normal nx ny nz");
   cmd->add_flag("--all", a->all, "print every crossing with t >= tmin, ascending");
   cmd->add_option("--tmin", a->tmin, "the smallest t that counts (default 0)");
+  addFacetsOption(*cmd, a->check);
   return [a] {
-    auto c = compileFile(a->path);
+    auto c = compileFile(a->path, StopAfter::Lower, a->check);
     if (!c || !c->scene)
       return 1;
     if (!std::isfinite(a->tmin)) {

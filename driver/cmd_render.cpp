@@ -6,8 +6,8 @@
 #include "render/cli.h"
 #include "render/renderer.h"
 
-#include <chrono>
 #include <cstdio>
+#include <memory>
 
 namespace csgc::driver {
 
@@ -16,11 +16,13 @@ Command addRender(CLI::App &app) {
   struct Args {
     std::string path, engine = "jit";
     render::RenderOptions opt;
+    CheckOptions check;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->path, "the .csg file")->required();
   cmd->add_option("--engine", a->engine, "jit (default) or interp")->check(CLI::IsMember({"jit", "interp"}));
   render::addRenderOptions(*cmd, a->opt);
+  addFacetsOption(*cmd, a->check);
   return [a] {
     render::RenderOptions &opt = a->opt;
     std::string error;
@@ -29,7 +31,7 @@ Command addRender(CLI::App &app) {
       std::fprintf(stderr, "csgc: error: %s\n", error.c_str());
       return 1;
     }
-    auto c = compileFile(a->path);
+    auto c = compileFile(a->path, StopAfter::Lower, a->check);
     if (!c || !c->scene)
       return 1;
     EngineKind kind = EngineKind::Jit;
@@ -37,9 +39,11 @@ Command addRender(CLI::App &app) {
     auto backend = makeBackend(*c->scene, kind);
     render::SceneView view = sceneView(*c->scene, backend->table());
     if (!opt.quiet && opt.progress && stderrIsTerminal()) {
-      opt.onProgress = [](double fraction, double elapsed) {
-        if (elapsed < 1.0 && fraction < 1.0)
-          return; // quick renders draw no bar
+      auto drawn = std::make_shared<bool>(false);
+      opt.onProgress = [drawn](double fraction, double elapsed) {
+        if (!*drawn && elapsed < 1.0)
+          return; // renders that take under a second draw no bar
+        *drawn = true;
         std::fputs(render::formatProgress(fraction, elapsed).c_str(), stderr);
         if (fraction >= 1.0)
           std::fputs("\n", stderr);

@@ -4,10 +4,20 @@
 #include "compiler/interp/interp_backend.h"
 #include "compiler/jit/jit.h"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <unistd.h>
 
 namespace csgc::driver {
+
+void addFacetsOption(CLI::App &cmd, CheckOptions &options) {
+  cmd.add_option_function<std::string>(
+         "--facets", [&options](const std::string &mode) { options.openscadFacets = mode == "openscad"; },
+         "exact (default): true spheres and cylinders; openscad: the polytopes OpenSCAD makes of them "
+         "from $fn, $fa, $fs")
+      ->check(CLI::IsMember({"exact", "openscad"}));
+}
 
 bool stderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
 

@@ -8,7 +8,16 @@
 #include <memory>
 #include <string>
 
+namespace CLI {
+class App;
+}
+
 namespace csgc::driver {
+
+// Registers `--facets exact|openscad` on a subcommand: exact quadrics (the
+// default) or OpenSCAD's $fn/$fa/$fs polytopes; sets options.openscadFacets.
+// `options` must outlive the parse (keep it in the command's shared state).
+void addFacetsOption(CLI::App &cmd, CheckOptions &options);
 
 // Reads and compiles `path`; prints diagnostics (and read errors) on stderr.
 // Returns nullptr when the file cannot be read; check ->scene for success.

@@ -18,3 +18,6 @@ add_subdirectory(openscad)
 # The REPL: its library in the unit tests, and its transcripts.
 target_link_libraries(csgc_tests PRIVATE csgc_repl)
 add_subdirectory(repl)
+
+# facets_openscad.cpp reads OpenSCAD's STL with the conformance suite's loader.
+target_link_libraries(csgc_tests PRIVATE csgc_openscad_witness)

@@ -249,7 +249,11 @@ private:
     else if (name == "multmatrix" || name == "translate" || name == "rotate" || name == "scale" ||
              name == "mirror")
       ok = buildTransform(*solid, stmt, args, scope);
-    else
+    else if (++leafCount_ > kMaxLeaves) {
+      if (leafCount_ == kMaxLeaves + 1)
+        diags_.error(nodeRange(stmt), "scene has too many leaves (limit " + std::to_string(kMaxLeaves) + ")");
+      return nullptr;
+    } else
       ok = buildLeaf(*solid, stmt, args);
     if (!ok || args.failed)
       return nullptr;
@@ -761,6 +765,7 @@ private:
   const CheckOptions &options_;
   bool rootClaimed_ = false;
   SolidPtr rootOverride_;
+  size_t leafCount_ = 0; // leaves built so far, against kMaxLeaves
 };
 
 } // namespace

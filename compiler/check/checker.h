@@ -14,8 +14,14 @@
 
 namespace csgc {
 
+// Most leaves a scene may have (each costs a few KB through lowering and
+// every ray visits its box): past it, one error and no more leaves are built.
+inline constexpr size_t kMaxLeaves = 100'000;
+
 struct CheckOptions {
-  bool openscadFacets = false; // reserved for later
+  // --facets openscad: spheres and cylinders become the polytopes OpenSCAD
+  // makes of them from $fn/$fa/$fs (compiler/lower/facets.h); off, they are exact.
+  bool openscadFacets = false;
 };
 
 check::CheckedScene checkFile(const ast::File &file, DiagnosticSink &diags, const CheckOptions &options = {});

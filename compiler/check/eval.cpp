@@ -42,7 +42,25 @@ bool isMatrix(const Value &v) {
   return true;
 }
 
+// The number of values in v, itself included.
+uint64_t valueCount(const Value &v) {
+  uint64_t n = 1;
+  for (const Value &item : v.items)
+    n += valueCount(item);
+  return n;
+}
+
 } // namespace
+
+bool Evaluator::charge(uint64_t cost, SourceRange at) {
+  const bool wasOver = work_ > kMaxEvalWork;
+  work_ = cost > kMaxEvalWork ? kMaxEvalWork + 1 : work_ + cost;
+  if (work_ <= kMaxEvalWork)
+    return true;
+  if (!wasOver)
+    diags_.error(at, "constant expressions make too many values (limit " + std::to_string(kMaxEvalWork) + ")");
+  return false;
+}
 
 void Scope::define(const std::vector<ast::StmtPtr> &statements) {
   for (const auto &stmt : statements)
@@ -58,6 +76,8 @@ std::optional<Value> Evaluator::lookupIfDefined(const std::string &name, SourceR
     Scope::Slot &slot = it->second;
     switch (slot.state) {
     case Scope::State::Done: {
+      if (!charge(valueCount(slot.value), use))
+        return std::nullopt;
       Value v = slot.value;
       v.range = use; // a type error about the value points at this use
       return v;
@@ -81,6 +101,8 @@ std::optional<Value> Evaluator::lookupIfDefined(const std::string &name, SourceR
       if (!v)
         return std::nullopt;
       slot.value = *v;
+      if (!charge(valueCount(slot.value), use))
+        return std::nullopt;
       Value result = *v;
       result.range = use;
       return result;
@@ -114,6 +136,16 @@ std::optional<Value> Evaluator::finiteOrError(std::optional<Value> v, SourceRang
 }
 
 std::optional<Value> Evaluator::eval(const ast::Expr &expr, const Scope &scope) {
+  if (nesting_ >= kMaxEvalNesting) {
+    diags_.error(expr.range, "constants and expressions nest too deeply (limit " +
+                                 std::to_string(kMaxEvalNesting) + " levels)");
+    return std::nullopt;
+  }
+  struct Level {
+    int &n;
+    explicit Level(int &n) : n(++n) {}
+    ~Level() { --n; }
+  } level(nesting_);
   switch (expr.kind) {
   case ExprKind::Number: return evalNumber(expr);
   case ExprKind::Bool: return Value::fromBool(expr.boolean, expr.range);
@@ -292,6 +324,8 @@ std::optional<Value> Evaluator::multiply(const Value &a, const Value &b, SourceR
       return std::nullopt;
     }
     size_t cols = bIsVector ? 1 : b.items[0].items.size();
+    if (!charge(uint64_t(a.items.size()) * cols * inner, range))
+      return std::nullopt;
     std::vector<Value> rows;
     for (const Value &row : a.items) {
       std::vector<Value> out;
@@ -311,6 +345,8 @@ std::optional<Value> Evaluator::multiply(const Value &a, const Value &b, SourceR
                               std::to_string(b.items.size()) + " rows");
       return std::nullopt;
     }
+    if (!charge(uint64_t(a.items.size()) * b.items[0].items.size(), range))
+      return std::nullopt;
     std::vector<Value> out;
     for (size_t j = 0; j < b.items[0].items.size(); ++j) {
       Real sum = 0;

@@ -11,6 +11,7 @@
 #include "compiler/parse/ast.h"
 #include "compiler/source/diagnostics.h"
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -45,6 +46,16 @@ private:
 // parser bounds the nesting of one expression; this bounds chains of names,
 // so no input can overflow the stack.
 constexpr int kMaxConstantDepth = 1000;
+// How deep evaluation may recurse in all, names and operators together: each
+// expression is bounded by the parser (kMaxNesting) and each chain of names by
+// kMaxConstantDepth, but a chain of deep expressions multiplies the two
+// (1000 x 256 levels would overflow an 8 MiB stack).
+constexpr int kMaxEvalNesting = 2500;
+// How many values the evaluation of one file may copy or compute in all
+// (a name's value is copied at each use, a matrix product costs rows x cols x
+// inner): a = [1, 1]; b = [a, a]; c = [b, b]; ... doubles at each step, so
+// without a budget a short file could ask for more memory or time than exists.
+constexpr uint64_t kMaxEvalWork = 4'000'000;
 
 class Evaluator {
 public:
@@ -72,8 +83,13 @@ private:
   std::optional<Value> scaleBy(const Value &v, Real k, bool divide, SourceRange range);
   std::optional<Value> finiteOrError(std::optional<Value> v, SourceRange range);
 
+  // Adds `cost` to the work done (kMaxEvalWork); false, and one report, past it.
+  bool charge(uint64_t cost, SourceRange at);
+
   DiagnosticSink &diags_;
   int depth_ = 0; // constants being evaluated, outermost first
+  uint64_t work_ = 0;
+  int nesting_ = 0; // eval() calls in progress
 };
 
 } // namespace csgc::check

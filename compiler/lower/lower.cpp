@@ -2,6 +2,7 @@
 #include "compiler/lower/lower.h"
 
 #include "compiler/ir/affine.h"
+#include "compiler/lower/facets.h"
 
 #include <algorithm>
 #include <cmath>
@@ -51,7 +52,7 @@ Box halfSpaceBox(const Vec3 &n, Real s) {
 
 class Lowering {
 public:
-  explicit Lowering(ir::Scene &scene) : scene_(scene) {}
+  Lowering(ir::Scene &scene, const LowerOptions &options) : scene_(scene), options_(options) {}
 
   // Lowers the implicit union of `solids` under worldFromObject; returns the
   // node index, or -1 for the empty solid.
@@ -136,11 +137,30 @@ public:
       return add(std::move(n));
     }
     default:
+      if (options_.openscadFacets && facets::isFaceted(s.kind))
+        return lowerFaceted(s, m);
       return lowerLeaf(s, m);
     }
   }
 
 private:
+  // The sphere or cylinder as OpenSCAD's polytope: a polyhedron leaf that
+  // keeps the solid's name, place in the source and colour.
+  int lowerFaceted(const Solid &s, const Affine &m) {
+    facets::Polytope poly = facets::tessellate(s);
+    Solid faceted;
+    faceted.kind = SolidKind::Polyhedron;
+    faceted.range = s.range;
+    faceted.nodeName = s.nodeName;
+    faceted.hasColor = s.hasColor;
+    faceted.color = s.color;
+    faceted.points = std::move(poly.points);
+    faceted.faces = std::move(poly.faces);
+    int node = lowerLeaf(faceted, m);
+    scene_.leaves.back().kindName = s.kind == SolidKind::Sphere ? "sphere" : "cylinder";
+    return node;
+  }
+
   int add(ir::Node n) {
     scene_.nodes.push_back(std::move(n));
     return static_cast<int>(scene_.nodes.size()) - 1;
@@ -315,6 +335,7 @@ private:
   }
 
   ir::Scene &scene_;
+  const LowerOptions &options_;
 };
 
 // The size tolerances and error figures are relative to: the diagonal of the
@@ -360,10 +381,10 @@ int compact(ir::Scene &scene, int root) {
 
 } // namespace
 
-ir::Scene lowerScene(const check::CheckedScene &checked) {
+ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &options) {
   ir::Scene scene;
   scene.name = checked.source ? checked.source->name() : "<scene>";
-  Lowering lowering(scene);
+  Lowering lowering(scene, options);
   int root = checked.root ? lowering.lowerUnion(checked.root->children, ir::identityAffine()) : -1;
   if (root < 0) {
     ir::Node empty;

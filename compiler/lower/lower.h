@@ -10,6 +10,12 @@
 
 namespace csgc {
 
-ir::Scene lowerScene(const check::CheckedScene &checked);
+struct LowerOptions {
+  // Spheres and cylinders become OpenSCAD's polytopes (compiler/lower/facets.h)
+  // instead of exact quadrics.
+  bool openscadFacets = false;
+};
+
+ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &options = {});
 
 } // namespace csgc

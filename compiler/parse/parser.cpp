@@ -19,6 +19,8 @@ using ast::StmtPtr;
 
 constexpr const char *kNestingMessage = "nesting too deep (limit 256)";
 static_assert(kMaxNesting == 256, "keep kNestingMessage in step");
+constexpr const char *kTooLargeMessage = "file has too many statements and expressions (limit 2000000)";
+static_assert(kMaxSyntaxNodes == 2'000'000, "keep kTooLargeMessage in step");
 
 bool isModifier(TokenKind k) {
   return k == TokenKind::Bang || k == TokenKind::Hash || k == TokenKind::Percent ||
@@ -55,6 +57,8 @@ public:
 private:
   // --- token stream ---------------------------------------------------------
   void advance() {
+    if (stopped_) // the size limit ended the file here
+      return;
     // Open brackets within the current statement, for synchronize().
     if (cur_.kind == TokenKind::LParen || cur_.kind == TokenKind::LBracket)
       ++parenDepth_;
@@ -135,6 +139,22 @@ private:
     ~ExprLevels() { p.exprDepth_ -= levels; }
   };
 
+  // --- size bound -----------------------------------------------------------
+  // One more statement or primary expression; past kMaxSyntaxNodes, one
+  // report and the token stream ends here, so the rest is never read.
+  bool countNode() {
+    if (++syntaxNodes_ <= kMaxSyntaxNodes)
+      return true;
+    if (!stopped_) {
+      diags_.error(cur_.range, kTooLargeMessage);
+      stopped_ = true;
+      hasAhead_ = false;
+      cur_.kind = TokenKind::EndOfFile;
+    }
+    panic_ = true; // everything unfinished now ends at the cut: no cascade
+    return false;
+  }
+
   // --- grammar --------------------------------------------------------------
   void parseStatements(std::vector<StmtPtr> &out, bool inBlock);
   StmtPtr parseStatement();
@@ -168,6 +188,8 @@ private:
   int parenDepth_ = 0;
   int stmtDepth_ = 0;
   int exprDepth_ = 0;
+  size_t syntaxNodes_ = 0;
+  bool stopped_ = false;
 };
 
 // Skip the rest of a statement after a syntax error. It ends at a ';' or at
@@ -252,6 +274,8 @@ void Parser::parseStatements(std::vector<StmtPtr> &out, bool inBlock) {
 
 /// statement = assignment | node | ";" ;
 StmtPtr Parser::parseStatement() {
+  if (!countNode())
+    return nullptr;
   if (check(TokenKind::Semi)) {
     auto s = std::make_unique<Stmt>();
     s->kind = StmtKind::Empty;
@@ -533,6 +557,8 @@ ExprPtr Parser::parsePostfix() {
 /// primary = number | string | "true" | "false" | "undef"
 ///         | ident [ "(" [ args ] ")" ] | vector | "(" expr ")" ;
 ExprPtr Parser::parsePrimary() {
+  if (!countNode())
+    return errorExpr(cur_.range);
   auto e = std::make_unique<Expr>();
   e->range = cur_.range;
   switch (cur_.kind) {

@@ -17,6 +17,10 @@ namespace csgc {
 inline constexpr int kMaxNesting = 256;
 // Largest source accepted, in bytes.
 inline constexpr size_t kMaxSourceBytes = size_t(64) << 20;
+// Most statements plus primary expressions one source may hold: bounds the
+// tree's memory (a few hundred bytes a node) whatever the bytes are; past it
+// the parser reports once and stops.
+inline constexpr size_t kMaxSyntaxNodes = 2'000'000;
 
 // Parse a whole source. Never throws; syntax errors go to `diags`, and the
 // returned tree is only meaningful when `diags` has no errors.

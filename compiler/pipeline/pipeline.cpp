@@ -1,6 +1,7 @@
 // pipeline.cpp: reading sources and running the passes in order.
 #include "compiler/pipeline/pipeline.h"
 
+#include "compiler/lower/facets.h"
 #include "compiler/lower/lower.h"
 #include "compiler/parse/parser.h"
 
@@ -45,7 +46,12 @@ void compileSource(Compilation &c, StopAfter stop, const CheckOptions &options) 
   c.checked = checkFile(c.ast, c.diags, options);
   if (c.diags.hasErrors() || stop == StopAfter::Check)
     return;
-  c.scene = lowerScene(c.checked);
+  if (options.openscadFacets) {
+    facets::checkFacets(c.checked, c.diags);
+    if (c.diags.hasErrors())
+      return;
+  }
+  c.scene = lowerScene(c.checked, LowerOptions{options.openscadFacets});
 }
 
 } // namespace csgc

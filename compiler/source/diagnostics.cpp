@@ -5,17 +5,32 @@
 
 namespace csgc {
 
+bool DiagnosticSink::keep(Severity severity) {
+  if (severity == Severity::Note)
+    return !droppedLast_;
+  int &count = severity == Severity::Error ? errorCount_ : warningCount_;
+  ++count;
+  droppedLast_ = count > kMaxKeptDiagnostics;
+  if (count == kMaxKeptDiagnostics + 1)
+    diagnostics_.push_back({Severity::Note, SourceRange{},
+                            std::string("too many ") + (severity == Severity::Error ? "errors" : "warnings") +
+                                "; only the first " + std::to_string(kMaxKeptDiagnostics) + " are shown"});
+  return !droppedLast_;
+}
+
 void DiagnosticSink::error(SourceRange range, std::string message) {
-  diagnostics_.push_back({Severity::Error, range, std::move(message)});
-  ++errorCount_;
+  if (keep(Severity::Error))
+    diagnostics_.push_back({Severity::Error, range, std::move(message)});
 }
 
 void DiagnosticSink::warning(SourceRange range, std::string message) {
-  diagnostics_.push_back({Severity::Warning, range, std::move(message)});
+  if (keep(Severity::Warning))
+    diagnostics_.push_back({Severity::Warning, range, std::move(message)});
 }
 
 void DiagnosticSink::note(SourceRange range, std::string message) {
-  diagnostics_.push_back({Severity::Note, range, std::move(message)});
+  if (keep(Severity::Note))
+    diagnostics_.push_back({Severity::Note, range, std::move(message)});
 }
 
 namespace {

@@ -17,6 +17,11 @@ namespace csgc {
 
 enum class Severity { Note, Warning, Error };
 
+// Errors and warnings kept (each kind) before the rest are only counted, so a
+// file of junk cannot fill memory and the terminal with millions of them;
+// a note says how many were left out.
+inline constexpr int kMaxKeptDiagnostics = 100;
+
 struct Diagnostic {
   Severity severity = Severity::Error;
   SourceRange range;  // may be invalid for whole-file problems
@@ -43,9 +48,14 @@ public:
   std::string render(const Diagnostic &d, bool color = false) const;
 
 private:
+  // Whether a diagnostic of `severity` is kept (see kMaxKeptDiagnostics).
+  bool keep(Severity severity);
+
   SourcePtr source_;
   std::vector<Diagnostic> diagnostics_;
   int errorCount_ = 0;
+  int warningCount_ = 0;
+  bool droppedLast_ = false; // a note belongs to the diagnostic before it
 };
 
 } // namespace csgc

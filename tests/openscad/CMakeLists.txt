@@ -15,7 +15,7 @@ set(CSGC_OPENSCAD_EXAMPLES "/usr/share/openscad/examples" CACHE PATH
 # $fn of the meshes. Not the 200 one might want: OpenSCAD 2021.01 renders with
 # CGAL Nef polyhedra, whose time grows with the facet count (~n^2 for a
 # sphere), and at $fn = 200 a single cube-and-sphere example (CSG.scad) took
-# over 5 minutes here; at 24 all 17 pure-3D examples take a few minutes, once
+# 585 s here (a loaded 2-core machine); at 24 all 17 pure-3D examples take a few minutes, once
 # (cached). The comparison stays strict at any n: its bound is derived from n
 # (a facet's sagitta, r(1 - cos(pi/n)) and r(1 - cos(sqrt(2) pi/n)) for
 # spheres), and the worst ray reaches 0.99 of it. Set 200 for a finer check.

@@ -9,7 +9,7 @@
 //   framing the bounds, random rays through the bounds) are cast and
 //   (a) f32 and f64 agree with the long double reference to their precision,
 //   (b) hits agree with OpenSCAD's own CGAL mesh, and distances to it stay
-//       within the tessellation's error bound (see meshBound);
+//       within the tessellation's error bound (see leafSagitta);
 // - every other one must fail the check, and its first error must name the
 //   first unsupported node at that node's position, and say what the
 //   language models.
@@ -344,7 +344,7 @@ void checkPure(const Options &opt, const Example &ex, Row &row, Failures &fail) 
     }
     if (!hit) continue;
 
-    // (b) the mesh: see meshBound's derivation above leafSagitta. Where the
+    // (b) the mesh, with the sagitta of leafSagitta. Where the
     // ray meets the exact surface over the facet it meets, the surface lies
     // between the facet's plane and the parallel plane one sagitta out, so
     // the two hits differ by at most sagitta / cos(angle to the facet

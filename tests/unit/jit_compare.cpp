@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <iomanip>
 #include <limits>
 
 using namespace csgc;
@@ -78,10 +79,14 @@ int compareTables(const csgc_scene &ref, const csgc_scene &jit, const std::vecto
     for (T tmin : {T(0), T(0.75)}) {
       INFO("ray " << i << " tmin " << tmin);
       T pr = A::phi(ref, o, d, tmin), pj = A::phi(jit, o, d, tmin);
+      INFO(std::setprecision(17) << "phi interp " << pr << " jit " << pj);
       CHECK(same(pr, pj));
       typename A::Hit hr{}, hj{};
       int32_t gr = A::hit(ref, o, d, tmin, &hr), gj = A::hit(jit, o, d, tmin, &hj);
       CHECK(gr == gj);
+      INFO(std::setprecision(17) << "interp t " << hr.t << " leaf " << hr.leaf << " n " << hr.normal[0] << " " << hr.normal[1] << " "
+                       << hr.normal[2] << "; jit t " << hj.t << " leaf " << hj.leaf << " n " << hj.normal[0]
+                       << " " << hj.normal[1] << " " << hj.normal[2]);
       if (gr && gj) {
         ++hits;
         CHECK(same(hr.t, hj.t));
@@ -95,6 +100,8 @@ int compareTables(const csgc_scene &ref, const csgc_scene &jit, const std::vecto
       int32_t nj = A::cross(jit, o, d, tmin, cj.data(), static_cast<int32_t>(cj.size()));
       REQUIRE(nr == nj);
       for (int32_t c = 0; c < nj; ++c) {
+        INFO(std::setprecision(17) << "crossing " << c << " interp " << cr[c].t << " leaf " << cr[c].leaf << " jit " << cj[c].t << " leaf "
+                         << cj[c].leaf);
         CHECK(same(cr[c].t, cj[c].t));
         CHECK(cr[c].leaf == cj[c].leaf);
         CHECK(cr[c].entering == cj[c].entering);

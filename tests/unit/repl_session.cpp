@@ -58,7 +58,7 @@ TEST_CASE("the program buffer puts each entry on its session line", "[repl]") {
   p.add(Entry{4, "difference() {\n  cube(1);\n}", ""});
   CHECK(p.bufferText() == "\nr = 3;\n\ndifference() {\n  cube(1);\n}\n");
   Entry extra{9, "sphere(r);", ""};
-  CHECK(p.bufferText(&extra) == "\nr = 3;\n\ndifference() {\n  cube(1);\n}\n\n\n\nsphere(r);\n");
+  CHECK(p.bufferText(&extra) == "\nr = 3;\n\ndifference() {\n  cube(1);\n}\n\n\nsphere(r);\n");
   CHECK(p.fileText() == "// written by csgc repl\nr = 3;\ndifference() {\n  cube(1);\n}\n");
   p.add(Entry{10, "a = 1;\nsphere(a);", "model.csg"});
   csgc::SourceRange inFile{0, 0, 11, 3};
@@ -85,8 +85,7 @@ TEST_CASE("a sphere answers ray, all, inside, dist and bounds", "[repl]") {
   CHECK(s.run({"all 0 0 3 0 0 -1"}) == "crossings=2\n"
                                       "  t=2 point=(0, 0, 1) normal=(0, 0, 1) entering leaf=0 sphere <repl>:1:1\n"
                                       "  t=4 point=(0, 0, -1) normal=(0, 0, -1) leaving leaf=0 sphere <repl>:1:1\n");
-  CHECK(s.run({"inside 0 0 0.5"}) == "inside leaves: 0 sphere <repl>:5:1\n" ||
-        s.out.str() == "inside leaves: 0 sphere <repl>:1:1\n");
+  CHECK(s.run({"inside 0 0 0.5"}) == "inside leaves: 0 sphere <repl>:1:1\n");
   CHECK(s.run({"inside 0 0 2"}) == "outside leaves: none\n");
   CHECK(s.run({"dist 0 0 3"}) == "dist=2 exact\n");
   CHECK(s.run({"bounds"}) == "bounds lo=(-1, -1, -1) hi=(1, 1, 1)\n");
@@ -125,7 +124,7 @@ TEST_CASE("a statement spans lines and the prompt says so", "[repl]") {
   CHECK(std::string(s.repl.prompt()) == "csg> ");
   REQUIRE(s.repl.program().entries().size() == 1);
   CHECK(s.repl.program().entries()[0].line == 1);
-  // the ray along z enters the cube's corner region? no: it runs in the hollow
+  // down the axis the ray stays in the ball the cube lost; near the corner it meets the cube
   std::string a = s.run({"ray 0 0 10 0 0 -1"});
   CHECK(a == "t=inf\n");
   a = s.run({"ray 1.9 1.9 10 0 0 -1"});
@@ -183,13 +182,13 @@ TEST_CASE(":save writes a file that loads back to the same answers", "[repl]") {
   std::string path = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/repl_save_test.csg";
   Session a;
   a.run({"r = 1.5;", "translate([0, 0, 1])", "  sphere(r);"});
-  CHECK(a.run({":save " + path}.c_str()) == "saved 2 statements to " + path + "\n");
+  CHECK(a.run({(":save " + path).c_str()}) == "saved 2 statements to " + path + "\n");
   Session b;
   b.run({(":load " + path).c_str()});
   CHECK(b.err.str().empty());
   const char *q = "all 0 0 10 0 0 -1";
   std::string fromFile = b.run({q});
-  CHECK(fromFile.find("sphere " + path + ":3:3") != std::string::npos); // positions in the file
+  CHECK(fromFile.find("sphere " + path + ":4:3") != std::string::npos); // positions in the file (after its header line)
   std::string typed = a.run({q});
   CHECK(typed.find("sphere <repl>:3:3") != std::string::npos);
   CHECK(fromFile.substr(0, fromFile.find(" leaf=")) == typed.substr(0, typed.find(" leaf=")));
