@@ -55,6 +55,8 @@ template <class T> std::vector<T> packets(const RaySet<T> &rays, int w) {
 // Rays per second over repeated passes (at least one, until minSeconds).
 double timeRun(const Method &m, size_t n, int threads, double minSeconds, std::vector<double> &scratch) {
   scratch.resize(n);
+  if (n > 0)
+    m.run(0, std::min(n, static_cast<size_t>(std::max(1, m.width))), scratch.data()); // the JIT compiles an entry point on its first call: not timed
   long long done = 0;
   auto start = Clock::now();
   double elapsed = 0;

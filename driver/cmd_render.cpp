@@ -8,8 +8,34 @@
 
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 namespace csgc::driver {
+namespace {
+
+// The JIT compiles each entry point on its first call; make those calls here,
+// on one dummy packet, so that the renderer's trace time is tracing only.
+void warmUpForRender(const csgc_scene &s, const render::RenderOptions &opt) {
+  auto packet = [](auto phiPacket, auto hitPacket, const csgc_scene &s, int width, auto zero) {
+    using T = decltype(zero);
+    std::vector<T> rays(6 * width, T(0)), out(4 * width);
+    std::vector<int32_t> leaf(width);
+    for (int i = 0; i < width; ++i)
+      rays[5 * width + i] = T(1); // d = +z
+    phiPacket(s.self, rays.data(), T(0), out.data());
+    hitPacket(s.self, rays.data(), T(0), out.data(), leaf.data());
+  };
+  if (opt.precision == render::Precision::F32)
+    packet(s.phi_packet_f32, s.hit_packet_f32, s, s.packet_width_f32, 0.0f);
+  else
+    packet(s.phi_packet_f64, s.hit_packet_f64, s, s.packet_width_f64, 0.0);
+  // framing and the AOVs' centre rays use the scalar f64 hit
+  const double o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
+  csgc_hit_f64 h;
+  s.hit_f64(s.self, o, d, 0, &h);
+}
+
+} // namespace
 
 Command addRender(CLI::App &app) {
   auto *cmd = app.add_subcommand("render", "Render a scene to an image (png, jpg, tif, exr, ...)");
@@ -37,6 +63,7 @@ Command addRender(CLI::App &app) {
     EngineKind kind = EngineKind::Jit;
     parseEngine(a->engine, &kind);
     auto backend = makeBackend(*c->scene, kind);
+    warmUpForRender(backend->table(), opt);
     render::SceneView view = sceneView(*c->scene, backend->table());
     if (!opt.quiet && opt.progress && stderrIsTerminal()) {
       auto drawn = std::make_shared<bool>(false);

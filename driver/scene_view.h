@@ -5,23 +5,38 @@
 #include "compiler/ir/scene_ir.h"
 #include "render/renderer.h"
 
+#include <vector>
+
 namespace csgc::driver {
 
 inline render::SceneView sceneView(const ir::Scene &scene, const csgc_scene &table) {
   render::SceneView view;
   view.scene = &table;
+  // The finite part: every bounded node whose parent is unbounded (a cone
+  // cut by two planes is finite even though its leaves are not), and the
+  // anchors of unbounded leaves that no bounded node contains.
+  std::vector<int> parent(scene.nodes.size(), -1);
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    for (int c : scene.nodes[i].children)
+      parent[c] = static_cast<int>(i);
+  std::vector<char> insideBounded(scene.nodes.size(), 0);
   ir::Box finite;
+  for (int i = static_cast<int>(scene.nodes.size()) - 1; i >= 0; --i) {
+    const ir::Node &n = scene.nodes[i];
+    bool covered = parent[i] >= 0 && insideBounded[parent[i]];
+    bool bounded = !n.bounds.empty() && n.bounds.bounded();
+    insideBounded[i] = covered || bounded;
+    if (bounded && !covered)
+      finite.include(n.bounds);
+    if (n.kind == ir::NodeKind::Leaf && !insideBounded[i] && scene.leaves[n.leaf].unbounded) {
+      const ir::Vec3 &a = scene.leaves[n.leaf].anchor;
+      view.anchors.push_back({double(a[0]), double(a[1]), double(a[2])});
+    }
+  }
   for (const ir::Leaf &leaf : scene.leaves) {
     view.leafColors.push_back(render::Rgba{leaf.color.r, leaf.color.g, leaf.color.b, leaf.color.a});
     view.leafHasColor.push_back(leaf.hasColor);
-    if (leaf.unbounded)
-      view.anchors.push_back({double(leaf.anchor[0]), double(leaf.anchor[1]), double(leaf.anchor[2])});
-    else
-      finite.include(leaf.bounds);
   }
-  // A bounded root (e.g. a cone cut by a box) frames tighter than its leaves.
-  if (scene.bounds.bounded())
-    finite = scene.bounds;
   for (int i = 0; i < 3; ++i) {
     view.boundsLo[i] = double(finite.lo[i]);
     view.boundsHi[i] = double(finite.hi[i]);

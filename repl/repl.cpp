@@ -36,6 +36,14 @@ double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// strerror's text in the diagnostics' style (lowercase).
+std::string systemError(int code) {
+  std::string s = std::strerror(code);
+  if (!s.empty())
+    s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
 std::string_view trim(std::string_view s) {
@@ -302,12 +310,16 @@ void Repl::pollJit(bool wait) {
   }
 }
 
-bool Repl::loadFile(const std::string &path) {
+bool Repl::loadFile(const std::string &path, size_t argCol) {
   std::string error;
   SourcePtr source = readSourceFile(path, &error);
   if (!source) {
-    err_ << "<repl>:" << line_ << ": error: " << error << "\n";
-    failed_ = true;
+    if (argCol > 0) {
+      lineError(argCol, argCol + path.size(), error);
+    } else {
+      err_ << "csgc: error: " << error << "\n";
+      failed_ = true;
+    }
     return false;
   }
   // Checked alone first, so its mistakes point into the file itself.
@@ -479,7 +491,7 @@ void Repl::handleCommand(const std::string &line) {
   } else if (cmd == ":load") {
     if (s.rest.empty())
       return lineError(1, cmd.size() + 1, "usage: :load FILE");
-    loadFile(std::string(s.rest));
+    loadFile(std::string(s.rest), s.restCol);
   } else if (cmd == ":save") {
     if (s.rest.empty())
       return lineError(1, cmd.size() + 1, "usage: :save FILE");
@@ -529,7 +541,7 @@ void Repl::saveCommand(const std::string &path, size_t argsCol) {
   name.push_back('\0');
   int fd = mkstemp(name.data());
   if (fd < 0)
-    return lineError(argsCol, argsEnd, "cannot write '" + path + "': " + std::strerror(errno));
+    return lineError(argsCol, argsEnd, "cannot write '" + path + "': " + systemError(errno));
   std::string text = program_.fileText();
   size_t done = 0;
   bool ok = true;
@@ -543,16 +555,16 @@ void Repl::saveCommand(const std::string &path, size_t argsCol) {
     }
     done += static_cast<size_t>(n);
   }
-  std::string why = ok ? "" : std::strerror(errno);
+  std::string why = ok ? "" : systemError(errno);
   if (::close(fd) != 0 && ok) {
     ok = false;
-    why = std::strerror(errno);
+    why = systemError(errno);
   }
   // mkstemp makes the file 0600; a saved model is an ordinary file.
   ::chmod(name.data(), 0644);
   if (ok && std::rename(name.data(), path.c_str()) != 0) {
     ok = false;
-    why = std::strerror(errno);
+    why = systemError(errno);
   }
   if (!ok) {
     std::remove(name.data());

@@ -63,7 +63,8 @@ public:
 
   // `:load FILE`, also used for `csgc repl FILE`. False (and reported) when
   // the file cannot be read or does not fit the session's program.
-  bool loadFile(const std::string &path);
+  // `argCol` is the column of FILE on the session line (0: not typed).
+  bool loadFile(const std::string &path, size_t argCol = 0);
 
   // "csg> ", or "...> " while a statement is unfinished.
   const char *prompt() const { return pending_.empty() ? "csg> " : "...> "; }

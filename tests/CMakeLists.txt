@@ -4,8 +4,18 @@ add_executable(csgc_tests ${unit_sources})
 target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_render Catch2::Catch2 fmt::fmt)
 target_compile_definitions(csgc_tests PRIVATE CSGC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSGC_BINARY="$<TARGET_FILE:csgc>")
 add_dependencies(csgc_tests csgc)
-include(Catch)
-catch_discover_tests(csgc_tests)
+# One ctest entry per source file (Catch2's -# adds a [#file] tag to each test
+# case): a few dozen processes instead of one per test case keeps the suite's
+# start-up cost small. Hidden tests ([.figures], [.latency]) print figures and
+# run only when asked for by name.
+foreach(src ${unit_sources})
+  get_filename_component(stem ${src} NAME_WE)
+  file(STRINGS ${src} cases REGEX "TEST_CASE")
+  if(cases)
+    string(CONCAT filter "[" "\#" "${stem}" "]~[.]")
+    add_test(NAME unit/${stem} COMMAND csgc_tests --filenames-as-tags "${filter}")
+  endif()
+endforeach()
 
 # Language tests: every tests/lang/**/*.csg, checked by tests/lang/run.py.
 file(GLOB_RECURSE lang_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lang/*.csg)

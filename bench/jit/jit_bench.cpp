@@ -81,6 +81,7 @@ int main(int argc, char **argv) {
     }
   }
   auto rate = [&](auto &&body) {
+    body(); // warm up: the JIT compiles each entry point on its first call
     auto a = Clock::now();
     double sum = body();
     double s = seconds(a, Clock::now());

@@ -55,7 +55,7 @@ constexpr int kMaxEvalNesting = 2500;
 // (a name's value is copied at each use, a matrix product costs rows x cols x
 // inner): a = [1, 1]; b = [a, a]; c = [b, b]; ... doubles at each step, so
 // without a budget a short file could ask for more memory or time than exists.
-constexpr uint64_t kMaxEvalWork = 4'000'000;
+constexpr uint64_t kMaxEvalWork = 2'000'000;
 
 class Evaluator {
 public:

@@ -1,6 +1,8 @@
 // interpreter.cpp: the node-array walk over span lists.
 #include "compiler/interp/interpreter.h"
 
+#include "runtime/kernels/bvh.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -37,6 +39,23 @@ template <class T> Scratch<T> &scratch() {
   return s;
 }
 
+// BVH traversal state, also per thread; a BVH union evaluated inside another
+// one's child uses the part above where its caller stopped.
+template <class T> struct BvhScratch {
+  struct Entry {
+    int node;
+    T tNear;
+  };
+  std::vector<Entry> stack;
+  std::vector<Entry> aside; // boxes past the first crossing found so far
+  std::vector<int> hits;
+  std::vector<Span<T>> acc[2];
+};
+template <class T> BvhScratch<T> &bvhScratch() {
+  static thread_local BvhScratch<T> s;
+  return s;
+}
+
 // A direction in no axis plane and no common diagonal plane, for inside():
 // a point on a face must not see the face edge-on.
 template <class T> const T *insideDirection() {
@@ -68,6 +87,7 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
         pt.b[k] = static_cast<T>(p.b[k]);
       }
       pt.s = static_cast<T>(p.s);
+      pt.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(kernels::coneSin(p.s)) : T(0);
     }
     leaves_.push_back(lt);
   }
@@ -106,6 +126,60 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
   foldOffset_ = offset;
   scratchSize_ = offset + 2 * foldCap_;
   root_ = scene.root;
+
+  // BVH unions. A child is evaluated on demand with the nodes of its subtree
+  // that no deeper BVH union owns, so each node needs one parent (lowering
+  // builds a tree); where it has more, every union keeps the plain fold.
+  const int count = static_cast<int>(scene.nodes.size());
+  std::vector<int> parent(count, -1);
+  bool tree = true;
+  for (int i = 0; i < count; ++i)
+    for (int c : scene.nodes[i].children) {
+      tree = tree && parent[c] < 0;
+      parent[c] = i;
+    }
+  deferred_.assign(count, 0);
+  for (int i = 0; tree && i < count; ++i) {
+    const ir::Node &node = scene.nodes[i];
+    if (node.bvh.empty() || node.kind != ir::NodeKind::Union)
+      continue;
+    const int base = static_cast<int>(bvh_.size());
+    const int itemBase = static_cast<int>(bvhItems_.size());
+    bvhItems_.insert(bvhItems_.end(), node.bvhItems.begin(), node.bvhItems.end());
+    for (const ir::BvhNode &b : node.bvh) {
+      BvhNodeT bt{};
+      for (int k = 0; k < 3; ++k) {
+        bt.lo[k] = roundDown<T>(b.box.lo[k]);
+        bt.hi[k] = roundUp<T>(b.box.hi[k]);
+      }
+      bt.left = b.left < 0 ? -1 : base + b.left;
+      bt.right = b.right < 0 ? -1 : base + b.right;
+      bt.first = itemBase + b.first;
+      bt.count = b.count;
+      bvh_.push_back(bt);
+    }
+    nodes_[i].bvhRoot = base;
+    for (int c : node.children)
+      deferred_[c] = 1;
+  }
+  // owner[j]: the nearest deferred strict ancestor of j (-1: none). The
+  // nodes a deferred c evaluates before itself are those it owns; the top
+  // level evaluates the rest. Parents come after children, so walk down.
+  std::vector<int> owner(count, -1);
+  for (int j = count - 1; j >= 0; --j)
+    if (parent[j] >= 0)
+      owner[j] = deferred_[parent[j]] ? parent[j] : owner[parent[j]];
+  ownedBegin_.assign(count + 2, 0);
+  for (int j = 0; j < count; ++j)
+    if (!deferred_[j])
+      ++ownedBegin_[owner[j] + 2];
+  for (int k = 1; k < count + 2; ++k)
+    ownedBegin_[k] += ownedBegin_[k - 1];
+  owned_.resize(ownedBegin_[count + 1]);
+  std::vector<int> fill(ownedBegin_.begin(), ownedBegin_.end() - 1);
+  for (int j = 0; j < count; ++j)
+    if (!deferred_[j])
+      owned_[fill[owner[j] + 1]++] = j;
 }
 
 template <class T>
@@ -134,7 +208,8 @@ bool Interpreter<T>::leafSpan(const LeafT &leaf, const T o[3], const T d[3], Spa
       ok = kernels::sphereInterval(po, pd, p.a[0], p.a[1], p.a[2], p.s, t0, t1);
       break;
     case ir::PartKind::Cone:
-      ok = kernels::coneInterval(po, pd, p.a[0], p.a[1], p.a[2], p.b[0], p.b[1], p.b[2], p.s, t0, t1);
+      ok = kernels::coneInterval(po, pd, p.a[0], p.a[1], p.a[2], p.b[0], p.b[1], p.b[2], p.s, p.sinA, t0,
+                                   t1);
       break;
     case ir::PartKind::InfiniteCylinder:
       ok = kernels::cylinderInterval(po, pd, p.a[0], p.a[1], p.a[2], p.b[0], p.b[1], p.b[2], p.s, t0,
@@ -149,7 +224,24 @@ bool Interpreter<T>::leafSpan(const LeafT &leaf, const T o[3], const T d[3], Spa
 }
 
 template <class T>
-int32_t Interpreter<T>::evaluate(const T o[3], const T d[3], Span<T> *buf, int32_t *counts) const {
+int32_t Interpreter<T>::evaluate(const T o[3], const T d[3], Span<T> *buf, int32_t *counts,
+                                 bool firstOnly, T tmin) const {
+  const Line line{o, d, buf, counts, firstOnly, tmin};
+  for (int k = ownedBegin_[0]; k < ownedBegin_[1]; ++k)
+    evalNode(owned_[k], line);
+  return root_ < 0 ? 0 : counts[root_];
+}
+
+template <class T> void Interpreter<T>::evalSubtree(int c, const Line &line) const {
+  for (int k = ownedBegin_[c + 1]; k < ownedBegin_[c + 2]; ++k)
+    evalNode(owned_[k], line);
+  evalNode(c, line);
+}
+
+template <class T> void Interpreter<T>::evalNode(int i, const Line &line) const {
+  const T *o = line.o, *d = line.d;
+  Span<T> *buf = line.buf;
+  int32_t *counts = line.counts;
   Span<T> *fold[2] = {buf + foldOffset_, buf + foldOffset_ + foldCap_};
   // Folds children [begin, end) with op into the fold buffers; returns the
   // result's location (a child's own slot when there is only one child).
@@ -168,54 +260,164 @@ int32_t Interpreter<T>::evaluate(const T o[3], const T d[3], Span<T> *buf, int32
     return n;
   };
 
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    const NodeT &node = nodes_[i];
-    Span<T> *out = buf + node.offset;
-    counts[i] = 0;
-    if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.lo, node.hi))
-      continue;
-    const Span<T> *res = nullptr;
-    int32_t n = 0;
-    switch (node.kind) {
-    case ir::NodeKind::Leaf:
-      if (leafSpan(leaves_[node.leaf], o, d, out[0]))
-        counts[i] = 1;
-      continue;
-    case ir::NodeKind::Union:
-      if (node.childBegin == node.childEnd)
-        continue;
-      n = foldChildren(node.childBegin, node.childEnd, kernels::spanUnion<T>, res);
-      break;
-    case ir::NodeKind::Intersection: {
-      bool anyEmpty = node.childBegin == node.childEnd;
-      for (int k = node.childBegin; k < node.childEnd; ++k)
-        anyEmpty = anyEmpty || counts[children_[k]] == 0;
-      if (anyEmpty)
-        continue;
-      n = foldChildren(node.childBegin, node.childEnd, kernels::spanIntersection<T>, res);
-      break;
+  const NodeT &node = nodes_[i];
+  Span<T> *out = buf + node.offset;
+  counts[i] = 0;
+  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.lo, node.hi))
+    return;
+  const Span<T> *res = nullptr;
+  int32_t n = 0;
+  switch (node.kind) {
+  case ir::NodeKind::Leaf:
+    if (leafSpan(leaves_[node.leaf], o, d, out[0]))
+      counts[i] = 1;
+    return;
+  case ir::NodeKind::Union:
+    if (node.childBegin == node.childEnd)
+      return;
+    if (node.bvhRoot >= 0) {
+      counts[i] = evalBvhUnion(i, line, out);
+      return;
     }
-    case ir::NodeKind::Difference: {
-      if (node.childBegin == node.childEnd)
-        continue;
-      int first = children_[node.childBegin];
-      if (node.childBegin + 1 == node.childEnd) {
-        res = buf + nodes_[first].offset;
-        n = counts[first];
-        break;
-      }
-      const Span<T> *rest = nullptr;
-      int32_t nr = foldChildren(node.childBegin + 1, node.childEnd, kernels::spanUnion<T>, rest);
-      counts[i] = kernels::spanDifference(buf + nodes_[first].offset, counts[first], rest, nr, out,
-                                          extent_);
-      continue;
-    }
-    case ir::NodeKind::Empty: continue;
-    }
-    std::copy(res, res + n, out);
-    counts[i] = n;
+    n = foldChildren(node.childBegin, node.childEnd, kernels::spanUnion<T>, res);
+    break;
+  case ir::NodeKind::Intersection: {
+    bool anyEmpty = node.childBegin == node.childEnd;
+    for (int k = node.childBegin; k < node.childEnd; ++k)
+      anyEmpty = anyEmpty || counts[children_[k]] == 0;
+    if (anyEmpty)
+      return;
+    n = foldChildren(node.childBegin, node.childEnd, kernels::spanIntersection<T>, res);
+    break;
   }
-  return root_ < 0 ? 0 : counts[root_];
+  case ir::NodeKind::Difference: {
+    if (node.childBegin == node.childEnd)
+      return;
+    int first = children_[node.childBegin];
+    if (node.childBegin + 1 == node.childEnd) {
+      res = buf + nodes_[first].offset;
+      n = counts[first];
+      break;
+    }
+    const Span<T> *rest = nullptr;
+    int32_t nr = foldChildren(node.childBegin + 1, node.childEnd, kernels::spanUnion<T>, rest);
+    counts[i] = kernels::spanDifference(buf + nodes_[first].offset, counts[first], rest, nr, out,
+                                        extent_);
+    return;
+  }
+  case ir::NodeKind::Empty: return;
+  }
+  std::copy(res, res + n, out);
+  counts[i] = n;
+}
+
+template <class T>
+int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) const {
+  BvhScratch<T> &bs = bvhScratch<T>();
+  const T inf = std::numeric_limits<T>::infinity();
+  // Only the root's first crossing matters: children are merged as they come
+  // and a box entered after that crossing (plus twice the tolerance, so the
+  // gap to it could not be closed) cannot change it. A child's spans lie in
+  // its box, so they start no earlier than the box's tNear.
+  const bool prune = line.firstOnly && i == root_;
+  const size_t hitBase = bs.hits.size();
+  const size_t stackBase = bs.stack.size();
+  Span<T> *acc = nullptr, *tmp = nullptr;
+  int32_t accN = 0;
+  T best = inf;
+  if (prune) {
+    bs.acc[0].resize(nodeCap_[i]);
+    bs.acc[1].resize(nodeCap_[i]);
+    acc = bs.acc[0].data();
+    tmp = bs.acc[1].data();
+  }
+  auto pruned = [&](T tNear) {
+    if (!(best < inf) || !(tNear > best))
+      return false;
+    T m = std::max(std::fabs(best), std::fabs(tNear));
+    return tNear - best > 2 * kernels::tolerance(m, extent_);
+  };
+
+  T tNear, tFar;
+  if (kernels::lineBoxInterval(line.o, line.d, bvh_[nodes_[i].bvhRoot].lo, bvh_[nodes_[i].bvhRoot].hi,
+                               tNear, tFar))
+    bs.stack.push_back({nodes_[i].bvhRoot, tNear});
+  // The first crossing moves later when a child extends the span that holds
+  // tmin, so a box put aside is not dropped: it is looked at again once the
+  // stack is empty, until every box put aside starts past the crossing.
+  const size_t asideBase = bs.aside.size();
+  for (;;) {
+    if (bs.stack.size() == stackBase) {
+      size_t keep = asideBase;
+      for (size_t k = asideBase; k < bs.aside.size(); ++k) {
+        if (pruned(bs.aside[k].tNear))
+          bs.aside[keep++] = bs.aside[k];
+        else
+          bs.stack.push_back(bs.aside[k]);
+      }
+      bs.aside.resize(keep);
+      if (bs.stack.size() == stackBase)
+        break;
+    }
+    auto [b, near] = bs.stack.back();
+    bs.stack.pop_back();
+    if (prune && pruned(near)) {
+      bs.aside.push_back({b, near});
+      continue;
+    }
+    const BvhNodeT &bn = bvh_[b];
+    if (bn.count == 0) {
+      T n0, f0, n1, f1;
+      bool h0 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.left].lo, bvh_[bn.left].hi, n0, f0);
+      bool h1 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.right].lo, bvh_[bn.right].hi, n1, f1);
+      // Push the farther first so the nearer is visited next.
+      if (h0 && h1 && n0 <= n1) {
+        bs.stack.push_back({bn.right, n1});
+        bs.stack.push_back({bn.left, n0});
+      } else {
+        if (h0)
+          bs.stack.push_back({bn.left, n0});
+        if (h1)
+          bs.stack.push_back({bn.right, n1});
+      }
+      continue;
+    }
+    for (int k = bn.first; k < bn.first + bn.count; ++k) {
+      const int c = bvhItems_[k];
+      evalSubtree(c, line);
+      const int32_t nc = line.counts[c];
+      if (nc == 0)
+        continue;
+      if (prune) {
+        accN = kernels::spanUnion<T>(acc, accN, line.buf + nodes_[c].offset, nc, tmp, extent_);
+        std::swap(acc, tmp);
+        int32_t tag, entering;
+        best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
+      } else {
+        bs.hits.push_back(c);
+      }
+    }
+  }
+  bs.aside.resize(asideBase);
+  if (prune) {
+    std::copy(acc, acc + accN, out);
+    return accN;
+  }
+  // Gather the hit children's spans, sort them by start, and merge them in one
+  // regularizing pass (a union with nothing is the identity of push()).
+  int32_t n = 0;
+  Span<T> *gather = line.buf + foldOffset_;
+  for (size_t h = hitBase; h < bs.hits.size(); ++h) {
+    const int c = bs.hits[h];
+    const Span<T> *sp = line.buf + nodes_[c].offset;
+    std::copy(sp, sp + line.counts[c], gather + n);
+    n += line.counts[c];
+  }
+  bs.hits.resize(hitBase);
+  std::sort(gather, gather + n, [](const Span<T> &a, const Span<T> &b) {
+    return a.t0 < b.t0 || (a.t0 == b.t0 && a.tag0 < b.tag0);
+  });
+  return kernels::spanUnion<T>(gather, n, nullptr, 0, out, extent_);
 }
 
 template <class T>
@@ -235,7 +437,7 @@ void Interpreter<T>::normalAt(int32_t tag, const T o[3], const T d[3], T t, T n[
   case ir::PartKind::HalfSpace: kernels::halfSpaceNormal(p.a[0], p.a[1], p.a[2], m); break;
   case ir::PartKind::Sphere: kernels::sphereNormal(x, p.a[0], p.a[1], p.a[2], m); break;
   case ir::PartKind::Cone:
-    kernels::coneNormal(x, p.a[0], p.a[1], p.a[2], p.b[0], p.b[1], p.b[2], p.s, m);
+    kernels::coneNormal(x, p.a[0], p.a[1], p.a[2], p.b[0], p.b[1], p.b[2], p.s, p.sinA, m);
     break;
   case ir::PartKind::InfiniteCylinder:
     kernels::cylinderNormal(x, p.a[0], p.a[1], p.a[2], p.b[0], p.b[1], p.b[2], m);
@@ -258,7 +460,7 @@ template <class T> T Interpreter<T>::phi(const T o[3], const T d[3], T tmin) con
   Scratch<T> &s = scratch<T>();
   s.spans.resize(scratchSize_);
   s.counts.resize(nodes_.size());
-  int32_t n = evaluate(o, d, s.spans.data(), s.counts.data());
+  int32_t n = evaluate(o, d, s.spans.data(), s.counts.data(), true, tmin);
   if (n == 0)
     return std::numeric_limits<T>::infinity();
   int32_t tag, entering;
@@ -271,7 +473,7 @@ template <class T> RayHit<T> Interpreter<T>::hit(const T o[3], const T d[3], T t
   Scratch<T> &s = scratch<T>();
   s.spans.resize(scratchSize_);
   s.counts.resize(nodes_.size());
-  int32_t n = evaluate(o, d, s.spans.data(), s.counts.data());
+  int32_t n = evaluate(o, d, s.spans.data(), s.counts.data(), true, tmin);
   if (n == 0)
     return h;
   int32_t tag, entering;

@@ -47,6 +47,7 @@ private:
   struct PartT {
     ir::PartKind kind;
     T a[3], b[3], s;
+    T sinA; // cones only: sin(half-angle), rounded from long double (kernels::coneSin)
   };
   struct LeafT {
     int firstPart, partCount;
@@ -59,12 +60,36 @@ private:
     int childBegin, childEnd; // range in children_
     T lo[3], hi[3];
     int offset; // of its spans in the scratch buffer
+    int bvhRoot = -1; // in bvh_, for a union evaluated through its BVH
+  };
+  struct BvhNodeT {
+    T lo[3], hi[3];
+    int left, right;  // in bvh_ (inner nodes)
+    int first, count; // in bvhItems_ (count > 0: a leaf)
+  };
+  struct Line {
+    const T *o, *d;
+    kernels::Span<T> *buf;
+    int32_t *counts;
+    bool firstOnly; // only the root's first crossing >= tmin is wanted
+    T tmin;
   };
 
   int rootCap() const { return root_ < 0 ? 0 : nodeCap_[root_]; }
   // Evaluates every node into `buf` and returns the root's span count; its
   // spans start at buf + nodes_[root_].offset.
-  int32_t evaluate(const T o[3], const T d[3], kernels::Span<T> *buf, int32_t *counts) const;
+  // With firstOnly, the root's spans may be cut short past its first
+  // crossing >= tmin (that crossing is exact).
+  int32_t evaluate(const T o[3], const T d[3], kernels::Span<T> *buf, int32_t *counts,
+                   bool firstOnly = false, T tmin = 0) const;
+  // One node's spans into its slot, its children already evaluated (or
+  // evaluated here, for a union with a BVH).
+  void evalNode(int i, const Line &line) const;
+  // Node c's whole subtree, for a union that reached c through its BVH.
+  void evalSubtree(int c, const Line &line) const;
+  // A union through its BVH: visit the children whose boxes the line meets,
+  // nearest first, and merge their spans.
+  int32_t evalBvhUnion(int i, const Line &line, kernels::Span<T> *out) const;
   // One leaf's span along the line (false when the line misses it).
   bool leafSpan(const LeafT &leaf, const T o[3], const T d[3], kernels::Span<T> &s) const;
   // The outward normal at o + t d of the part that made an end with `tag`.
@@ -76,6 +101,14 @@ private:
   std::vector<NodeT> nodes_;
   std::vector<int> children_;
   std::vector<int> nodeCap_; // spans a node can produce (capacity of its slot)
+  std::vector<BvhNodeT> bvh_;  // every BVH union's nodes
+  std::vector<int> bvhItems_;  // node indices, by BVH leaf
+  std::vector<char> deferred_; // a child of a BVH union: evaluated by its parent
+  // The nodes each evaluation step runs, in order: owned_[ownedBegin_[0],
+  // ownedBegin_[1]) at the top level, owned_[ownedBegin_[c + 1],
+  // ownedBegin_[c + 2]) before the deferred node c.
+  std::vector<int> owned_;
+  std::vector<int> ownedBegin_;
   int root_ = -1;
   int scratchSize_ = 0; // node slots plus two fold buffers
   int foldOffset_ = 0;

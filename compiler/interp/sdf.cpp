@@ -1,6 +1,7 @@
 // sdf.cpp: the IR walk of the point-distance function.
 #include "compiler/interp/sdf.h"
 
+#include "runtime/kernels/kernels.h"
 #include "runtime/kernels/sdf.h"
 
 #include <algorithm>
@@ -60,7 +61,7 @@ template <class T> SdfEvaluator<T>::SdfEvaluator(const ir::Scene &scene) {
         pt.b[k] = static_cast<T>(p.b[k]);
       }
       pt.s = static_cast<T>(p.s);
-      pt.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(std::sqrt(1 - p.s * p.s)) : T(0);
+      pt.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(kernels::coneSin(p.s)) : T(0);
     }
     leaves_.push_back(lt);
   }

@@ -108,6 +108,18 @@ std::string dump(const Scene &scene) {
       out += "]";
     }
     out += fmt::format(" max_spans={} bounds {}\n", n.maxSpans, box(n.bounds));
+    for (size_t b = 0; b < n.bvh.size(); ++b) {
+      const BvhNode &bn = n.bvh[b];
+      out += fmt::format("  bvh {} {}", b, box(bn.box));
+      if (bn.count > 0) {
+        out += " items=[";
+        for (int k = 0; k < bn.count; ++k)
+          out += fmt::format("{}{}", k ? ", " : "", n.bvhItems[bn.first + k]);
+        out += "]\n";
+      } else {
+        out += fmt::format(" left={} right={}\n", bn.left, bn.right);
+      }
+    }
   }
   out += fmt::format("root {}\n", scene.root);
   return out;

@@ -88,12 +88,25 @@ enum class NodeKind {
   Empty,        // the empty solid (an empty group, union, ...)
 };
 
+// One node of a union's bounding-volume hierarchy (compiler/ir/bvh.h): an
+// inner node has two sub-nodes; a leaf (count > 0) holds the union children
+// Node::bvhItems[first, first + count).
+struct BvhNode {
+  Box box;
+  int left = -1, right = -1; // indices in Node::bvh
+  int first = 0, count = 0;
+};
+
 struct Node {
   NodeKind kind = NodeKind::Empty;
   int leaf = -1;
   std::vector<int> children;
   Box bounds;       // conservative world-space box of the node's solid
   int maxSpans = 0; // static bound on the spans any line can produce here
+  // Unions with many children: a BVH over the children's boxes (root at
+  // bvh[0]; empty when none) and the children in BVH-leaf order.
+  std::vector<BvhNode> bvh;
+  std::vector<int> bvhItems;
 };
 
 struct Scene {

@@ -8,6 +8,7 @@
 // kernels to the scene. Only `contract` is ever set as a fast-math flag
 // (with the FMA option): slabs and half-spaces rely on IEEE infinities.
 #include "compiler/jit/codegen.h"
+#include "runtime/kernels/kernels.h"
 
 #include <llvm/Bitcode/BitcodeReader.h>
 #include <llvm/IR/Constants.h>
@@ -101,16 +102,26 @@ public:
   Error emit() {
     if (Error e = findKernels())
       return e;
+    auto want = [&](int i) { return (opt.entries >> i) & 1u; };
     Function *eval = emitEval();
-    Function *normal = emitNormal();
-    Function *phi = emitPhi(eval);
-    Function *hit = emitHit(eval, normal);
-    Function *crossings = emitCrossings(eval, normal);
-    Function *phiPacket = emitPhiPacket(phi);
-    Function *hitPacket = emitHitPacket(hit);
-    if (opt.jitThunks)
-      for (Function *f : {phi, hit, crossings, phiPacket, hitPacket})
-        emitThunk(f);
+    Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
+    Function *phi = want(0) || want(3) ? emitPhi(eval) : nullptr;
+    Function *hit = want(1) || want(4) ? emitHit(eval, normal) : nullptr;
+    Function *crossings = want(2) ? emitCrossings(eval, normal) : nullptr;
+    Function *phiPacket = want(3) ? emitPhiPacket(phi) : nullptr;
+    Function *hitPacket = want(4) ? emitHitPacket(hit) : nullptr;
+    Function *entries[] = {phi, hit, crossings, phiPacket, hitPacket};
+    if (opt.jitThunks) {
+      // Only the thunks are looked up; the entries stay internal so that
+      // modules compiled for different entry points never clash.
+      for (int i = 0; i < 5; ++i) {
+        if (!entries[i])
+          continue;
+        entries[i]->setLinkage(GlobalValue::InternalLinkage);
+        if (want(i))
+          emitThunk(entries[i]);
+      }
+    }
     return Error::success();
   }
 
@@ -279,8 +290,8 @@ private:
     case ir::PartKind::Sphere:
       return B.CreateCall(k.sphere, {o, d, a(0), a(1), a(2), real(p.s), scratchT0, scratchT1});
     case ir::PartKind::Cone:
-      return B.CreateCall(k.cone, {o, d, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s), scratchT0,
-                                   scratchT1});
+      return B.CreateCall(k.cone, {o, d, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s),
+                                   real(kernels::coneSin(p.s)), scratchT0, scratchT1});
     case ir::PartKind::InfiniteCylinder:
       return B.CreateCall(k.cylinder, {o, d, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s),
                                        scratchT0, scratchT1});
@@ -405,7 +416,8 @@ private:
     case ir::PartKind::HalfSpace: B.CreateCall(k.halfSpaceNormal, {x, a(0), a(1), a(2), n}); break;
     case ir::PartKind::Sphere: B.CreateCall(k.sphereNormal, {x, a(0), a(1), a(2), n}); break;
     case ir::PartKind::Cone:
-      B.CreateCall(k.coneNormal, {x, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s), n});
+      B.CreateCall(k.coneNormal,
+                   {x, a(0), a(1), a(2), b(0), b(1), b(2), real(p.s), real(kernels::coneSin(p.s)), n});
       break;
     case ir::PartKind::InfiniteCylinder:
       B.CreateCall(k.cylinderNormal, {x, a(0), a(1), a(2), b(0), b(1), b(2), n});
@@ -613,7 +625,13 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
     f.setComdat(nullptr);
     f.removeFnAttr(Attribute::NoInline);
     f.removeFnAttr(Attribute::OptimizeNone);
-    f.addFnAttr(Attribute::AlwaysInline);
+    // The span-list kernels work on run-time data only, so inlining them at
+    // every boolean buys little and costs compile time: the inliner decides.
+    StringRef n = f.getName();
+    bool listKernel = n.contains("_union_") || n.contains("_intersection_") || n.contains("_difference_") ||
+                      n.contains("_first_crossing_") || n.contains("_crossing_list_");
+    if (!listKernel)
+      f.addFnAttr(Attribute::AlwaysInline);
     f.removeFnAttr("target-cpu");
     f.removeFnAttr("target-features");
     f.removeFnAttr("tune-cpu");

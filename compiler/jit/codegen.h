@@ -25,6 +25,10 @@ struct CodegenOptions {
   bool fma = false;      // kernels compiled with contraction, `contract` on our own arithmetic
   bool jitThunks = false;
   int packetF32 = 4, packetF64 = 2;
+  // Which entry points to emit: bit i stands for kEntryNames[i]. The JIT
+  // compiles one entry per module, on first use, so a caller pays only for
+  // the entry points it calls.
+  unsigned entries = 0x1f;
 };
 
 // Entry point names, shared by the code generator and the JIT's lookups.

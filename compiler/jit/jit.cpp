@@ -6,6 +6,7 @@
 #include "compiler/jit/jit.h"
 
 #include "compiler/jit/codegen.h"
+#include "compiler/interp/interp_backend.h"
 
 #include <llvm/ADT/StringMap.h>
 #include <llvm/ExecutionEngine/Orc/JITTargetMachineBuilder.h>
@@ -27,6 +28,7 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <cmath>
 #include <mutex>
 
@@ -186,87 +188,149 @@ CodegenOptions codegenOptions(const TargetChoice &t, const JitOptions &opt, std:
   return cg;
 }
 
+// The JIT backend compiles each entry point in its own module the first time
+// it is called: a query that asks only for phi_f64 pays for phi_f64 alone,
+// which is what keeps source-to-answer latency low. The table holds
+// trampolines that load the compiled function (one atomic load) and call it.
+// If a later compile fails (it cannot for a scene whose first entry compiled,
+// short of memory exhaustion), the backend answers from the interpreter,
+// which computes the same function.
+enum Entry { kPhi, kHit, kCrossings, kPhiPacket, kHitPacket, kEntryCount };
+
 class JitBackend final : public Backend {
 public:
-  std::unique_ptr<orc::LLJIT> jit;
-  csgc_scene scene{};
-  const csgc_scene &table() const override { return scene; }
-  const char *name() const override { return "jit"; }
-};
+  JitBackend(const ir::Scene &scene, const JitOptions &opt, TargetChoice target)
+      : scene_(scene), opt_(opt), target_(std::move(target)) {}
 
-template <class F> Error lookup(orc::LLJIT &jit, const std::string &symbol, F &out) {
-  auto addr = jit.lookup(symbol);
-  if (!addr)
-    return addr.takeError();
-  out = addr->toPtr<F>();
-  return Error::success();
-}
+  Error start() {
+    orc::JITTargetMachineBuilder jtmb{Triple(target_.triple)};
+    jtmb.setCPU(target_.cpu);
+    jtmb.addFeatures(target_.features);
+    jtmb.setOptions(targetOptions(opt_));
+    jtmb.setCodeGenOptLevel(codegenLevel(opt_.optLevel));
+    auto tm = jtmb.createTargetMachine();
+    if (!tm)
+      return tm.takeError();
+    tm_ = std::move(*tm);
+    auto jit = orc::LLJITBuilder().setJITTargetMachineBuilder(std::move(jtmb)).create();
+    if (!jit)
+      return jit.takeError();
+    jit_ = std::move(*jit);
+    fillTable();
+    // Compile the cheapest entry now, so LLVM failures surface here as an
+    // error the caller can report (and fall back on), not at the first ray.
+    return compile(kPhi, false).takeError();
+  }
+
+  const csgc_scene &table() const override { return table_; }
+  const char *name() const override { return "jit"; }
+
+  // The compiled entry `e` of precision f32/f64, compiling it on first use.
+  void *entry(Entry e, bool f32) const {
+    std::atomic<void *> &slot = slots_[f32][e];
+    void *fn = slot.load(std::memory_order_acquire);
+    if (fn)
+      return fn;
+    auto compiled = const_cast<JitBackend *>(this)->compile(e, f32);
+    if (!compiled) {
+      consumeError(compiled.takeError());
+      return fallback(e, f32);
+    }
+    return *compiled;
+  }
+
+private:
+  Expected<void *> compile(Entry e, bool f32) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (void *fn = slots_[f32][e].load(std::memory_order_acquire))
+      return fn;
+    auto context = std::make_unique<LLVMContext>();
+    CodegenOptions cg = codegenOptions(target_, opt_, "csgc_scene");
+    cg.jitThunks = true;
+    cg.f32 = f32;
+    cg.f64 = !f32;
+    cg.entries = 1u << e;
+    auto m = compileModule(*context, scene_, cg, target_, *tm_, opt_);
+    if (!m)
+      return m.takeError();
+    if (Error err = jit_->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
+      return std::move(err);
+    std::string symbol = std::string(kJitThunkPrefix) + "_" + kEntryNames[e] + (f32 ? "_f32" : "_f64");
+    auto addr = jit_->lookup(symbol);
+    if (!addr)
+      return addr.takeError();
+    void *fn = addr->toPtr<void *>();
+    slots_[f32][e].store(fn, std::memory_order_release);
+    return fn;
+  }
+
+  void *fallback(Entry e, bool f32) const {
+    std::call_once(interpOnce_, [&] {
+      interp_ = makeInterpreterBackend(scene_);
+      fallbackSelf_.store(interp_->table().self);
+    });
+    const csgc_scene &t = interp_->table();
+    void *fns[2][kEntryCount] = {
+        {(void *)t.phi_f64, (void *)t.hit_f64, (void *)t.crossings_f64, (void *)t.phi_packet_f64,
+         (void *)t.hit_packet_f64},
+        {(void *)t.phi_f32, (void *)t.hit_f32, (void *)t.crossings_f32, (void *)t.phi_packet_f32,
+         (void *)t.hit_packet_f32}};
+    return fns[f32][e];
+  }
+
+  // Trampolines: the generated thunks ignore `self`, the interpreter's
+  // functions need theirs.
+  template <Entry E, bool F32, class R, class... A> static R trampoline(const void *self, A... args) {
+    auto *b = static_cast<const JitBackend *>(self);
+    auto fn = reinterpret_cast<R (*)(const void *, A...)>(b->entry(E, F32));
+    return fn(b->fallbackSelf_.load(std::memory_order_relaxed), args...);
+  }
+
+  void fillTable() {
+    csgc_scene &s = table_;
+    s.self = this;
+    s.leaf_count = static_cast<int32_t>(scene_.leaves.size());
+    s.max_crossings = scene_.maxCrossings();
+    s.packet_width_f64 = target_.widths.f64;
+    s.packet_width_f32 = target_.widths.f32;
+    for (int i = 0; i < 3; ++i) {
+      s.bounds_lo[i] = static_cast<double>(scene_.bounds.lo[i]);
+      s.bounds_hi[i] = static_cast<double>(scene_.bounds.hi[i]);
+    }
+    s.extent = static_cast<double>(scene_.extent);
+    s.phi_f64 = trampoline<kPhi, false, double, const double *, const double *, double>;
+    s.hit_f64 = trampoline<kHit, false, int32_t, const double *, const double *, double, csgc_hit_f64 *>;
+    s.crossings_f64 = trampoline<kCrossings, false, int32_t, const double *, const double *, double,
+                                 csgc_crossing_f64 *, int32_t>;
+    s.phi_packet_f64 = trampoline<kPhiPacket, false, void, const double *, double, double *>;
+    s.hit_packet_f64 = trampoline<kHitPacket, false, void, const double *, double, double *, int32_t *>;
+    s.phi_f32 = trampoline<kPhi, true, float, const float *, const float *, float>;
+    s.hit_f32 = trampoline<kHit, true, int32_t, const float *, const float *, float, csgc_hit_f32 *>;
+    s.crossings_f32 = trampoline<kCrossings, true, int32_t, const float *, const float *, float,
+                                 csgc_crossing_f32 *, int32_t>;
+    s.phi_packet_f32 = trampoline<kPhiPacket, true, void, const float *, float, float *>;
+    s.hit_packet_f32 = trampoline<kHitPacket, true, void, const float *, float, float *, int32_t *>;
+  }
+
+  ir::Scene scene_;
+  JitOptions opt_;
+  TargetChoice target_;
+  std::unique_ptr<TargetMachine> tm_;
+  std::unique_ptr<orc::LLJIT> jit_;
+  csgc_scene table_{};
+  std::mutex mutex_;
+  mutable std::atomic<void *> slots_[2][kEntryCount] = {};
+  mutable std::once_flag interpOnce_;
+  mutable std::unique_ptr<Backend> interp_;
+  mutable std::atomic<const void *> fallbackSelf_{nullptr}; // the interpreter's, once it serves
+};
 
 Expected<std::unique_ptr<Backend>> compileSceneImpl(const ir::Scene &scene, const JitOptions &opt) {
   auto t = chooseTarget(opt, true);
   if (!t)
     return t.takeError();
-  orc::JITTargetMachineBuilder jtmb{Triple(t->triple)};
-  jtmb.setCPU(t->cpu);
-  jtmb.addFeatures(t->features);
-  jtmb.setOptions(targetOptions(opt));
-  jtmb.setCodeGenOptLevel(codegenLevel(opt.optLevel));
-  auto tm = jtmb.createTargetMachine();
-  if (!tm)
-    return tm.takeError();
-
-  auto context = std::make_unique<LLVMContext>();
-  CodegenOptions cg = codegenOptions(*t, opt, "csgc_scene");
-  cg.jitThunks = true;
-  auto m = compileModule(*context, scene, cg, *t, **tm, opt);
-  if (!m)
-    return m.takeError();
-
-  auto backend = std::make_unique<JitBackend>();
-  auto jit = orc::LLJITBuilder().setJITTargetMachineBuilder(std::move(jtmb)).create();
-  if (!jit)
-    return jit.takeError();
-  backend->jit = std::move(*jit);
-  if (Error e = backend->jit->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
-    return std::move(e);
-
-  csgc_scene &s = backend->scene;
-  s.self = backend.get();
-  s.leaf_count = static_cast<int32_t>(scene.leaves.size());
-  s.max_crossings = scene.maxCrossings();
-  s.packet_width_f64 = t->widths.f64;
-  s.packet_width_f32 = t->widths.f32;
-  for (int i = 0; i < 3; ++i) {
-    s.bounds_lo[i] = static_cast<double>(scene.bounds.lo[i]);
-    s.bounds_hi[i] = static_cast<double>(scene.bounds.hi[i]);
-  }
-  s.extent = static_cast<double>(scene.extent);
-  orc::LLJIT &j = *backend->jit;
-  std::string p = std::string(kJitThunkPrefix) + "_";
-  auto lookupAll = [&]() -> Error {
-    if (Error e = lookup(j, p + "phi_f64", s.phi_f64))
-      return e;
-    if (Error e = lookup(j, p + "hit_f64", s.hit_f64))
-      return e;
-    if (Error e = lookup(j, p + "crossings_f64", s.crossings_f64))
-      return e;
-    if (Error e = lookup(j, p + "phi_packet_f64", s.phi_packet_f64))
-      return e;
-    if (Error e = lookup(j, p + "hit_packet_f64", s.hit_packet_f64))
-      return e;
-    if (Error e = lookup(j, p + "phi_f32", s.phi_f32))
-      return e;
-    if (Error e = lookup(j, p + "hit_f32", s.hit_f32))
-      return e;
-    if (Error e = lookup(j, p + "crossings_f32", s.crossings_f32))
-      return e;
-    if (Error e = lookup(j, p + "phi_packet_f32", s.phi_packet_f32))
-      return e;
-    if (Error e = lookup(j, p + "hit_packet_f32", s.hit_packet_f32))
-      return e;
-    return Error::success();
-  };
-  if (Error e = lookupAll())
+  auto backend = std::make_unique<JitBackend>(scene, opt, *t);
+  if (Error e = backend->start())
     return std::move(e);
   return std::unique_ptr<Backend>(std::move(backend));
 }

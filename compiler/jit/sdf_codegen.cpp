@@ -6,6 +6,7 @@
 #include "compiler/jit/sdf.h"
 
 #include "compiler/interp/sdf.h"
+#include "runtime/kernels/kernels.h"
 
 #include <llvm/ExecutionEngine/Orc/JITTargetMachineBuilder.h>
 #include <llvm/ExecutionEngine/Orc/LLJIT.h>
@@ -86,7 +87,7 @@ private:
       Value *rho = sqrt(dot3(g0, g1, g2, g0, g1, g2));
       if (pt.kind == ir::PartKind::InfiniteCylinder)
         return sub(rho, c(pt.s));
-      Value *cosA = c(pt.s), *sinA = c(std::sqrt(1 - pt.s * pt.s));
+      Value *cosA = c(pt.s), *sinA = c(kernels::coneSin(pt.s));
       Value *along = add(mul(rho, sinA), mul(h, cosA));
       Value *apex = sqrt(dot3(f0, f1, f2, f0, f1, f2));
       Value *side = sub(mul(rho, cosA), mul(h, sinA));

@@ -2,6 +2,7 @@
 #include "compiler/lower/lower.h"
 
 #include "compiler/ir/affine.h"
+#include "compiler/ir/bvh.h"
 #include "compiler/lower/facets.h"
 
 #include <algorithm>
@@ -128,6 +129,8 @@ public:
       }
       if (kids.size() == 1)
         return first;
+      if (static_cast<int>(kids.size()) - 1 >= ir::kBvhMinChildren)
+        kids = {first, groupSubtracted(kids)};
       ir::Node n;
       n.kind = ir::NodeKind::Difference;
       n.children = kids;
@@ -144,6 +147,23 @@ public:
   }
 
 private:
+  // Many subtracted children (a sponge: a cube minus a union of bars) become
+  // one flattened union node, so that it gets a BVH like any large union.
+  int groupSubtracted(const std::vector<int> &kids) {
+    ir::Node u;
+    u.kind = ir::NodeKind::Union;
+    for (size_t i = 1; i < kids.size(); ++i) {
+      const ir::Node &k = scene_.nodes[kids[i]];
+      if (k.kind == ir::NodeKind::Union)
+        u.children.insert(u.children.end(), k.children.begin(), k.children.end());
+      else
+        u.children.push_back(kids[i]);
+      u.bounds.include(k.bounds);
+      u.maxSpans += k.maxSpans;
+    }
+    return add(std::move(u));
+  }
+
   // The sphere or cylinder as OpenSCAD's polytope: a polyhedron leaf that
   // keeps the solid's name, place in the source and colour.
   int lowerFaceted(const Solid &s, const Affine &m) {
@@ -394,6 +414,7 @@ ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &opt
   } else {
     root = compact(scene, root);
   }
+  ir::buildBvhs(scene);
   scene.root = root;
   scene.bounds = scene.nodes[root].bounds;
   scene.maxSpans = scene.nodes[root].maxSpans;

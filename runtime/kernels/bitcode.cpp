@@ -54,8 +54,8 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
     return sphereInterval<T>(o, d, cx, cy, cz, r, *t0, *t1) ? 1 : 0;                          \
   }                                                                                           \
   extern "C" int32_t csgc_k_cone_##S(const T *o, const T *d, T ax, T ay, T az, T ux, T uy,    \
-                                     T uz, T cosA, T *t0, T *t1) {                            \
-    return coneInterval<T>(o, d, ax, ay, az, ux, uy, uz, cosA, *t0, *t1) ? 1 : 0;             \
+                                     T uz, T cosA, T sinA, T *t0, T *t1) {                    \
+    return coneInterval<T>(o, d, ax, ay, az, ux, uy, uz, cosA, sinA, *t0, *t1) ? 1 : 0;       \
   }                                                                                           \
   extern "C" int32_t csgc_k_cylinder_##S(const T *o, const T *d, T px, T py, T pz, T ux,      \
                                          T uy, T uz, T r, T *t0, T *t1) {                     \
@@ -69,8 +69,8 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
     sphereNormal<T>(x, cx, cy, cz, n);                                                        \
   }                                                                                           \
   extern "C" void csgc_k_cone_normal_##S(const T *x, T ax, T ay, T az, T ux, T uy, T uz,      \
-                                         T cosA, T *n) {                                      \
-    coneNormal<T>(x, ax, ay, az, ux, uy, uz, cosA, n);                                        \
+                                         T cosA, T sinA, T *n) {                              \
+    coneNormal<T>(x, ax, ay, az, ux, uy, uz, cosA, sinA, n);                                  \
   }                                                                                           \
   extern "C" void csgc_k_cylinder_normal_##S(const T *x, T px, T py, T pz, T ux, T uy, T uz,  \
                                              T *n) {                                          \

@@ -44,10 +44,15 @@ bool halfSpaceInterval(const T o[3], const T d[3], T nx, T ny, T nz, T s, T &t0,
 // The ball of radius r about c (geometric discriminant, stable roots).
 template <class T>
 bool sphereInterval(const T o[3], const T d[3], T cx, T cy, T cz, T r, T &t0, T &t1);
-// One nappe: apex a, unit axis u, cosA = cos(half-angle) in (0, 1).
+// One nappe: apex a, unit axis u, cosA = cos(half-angle) in (0, 1] and
+// sinA = sin(half-angle), both rounded to T from coneSin's extended
+// precision: a thin cone's cos rounds to 1 in float, its sin does not.
 template <class T>
-bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA,
+bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T sinA,
                   T &t0, T &t1);
+// sin(half-angle) from the scene's cos, to be called in the scene's
+// precision (long double) before rounding to T.
+template <class R> R coneSin(R cosA);
 // All points within r of the line through p along the unit axis u.
 template <class T>
 bool cylinderInterval(const T o[3], const T d[3], T px, T py, T pz, T ux, T uy, T uz, T r,
@@ -57,7 +62,7 @@ bool cylinderInterval(const T o[3], const T d[3], T px, T py, T pz, T ux, T uy, 
 template <class T> void halfSpaceNormal(T nx, T ny, T nz, T n[3]);
 template <class T> void sphereNormal(const T x[3], T cx, T cy, T cz, T n[3]);
 template <class T>
-void coneNormal(const T x[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T n[3]);
+void coneNormal(const T x[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T sinA, T n[3]);
 template <class T>
 void cylinderNormal(const T x[3], T px, T py, T pz, T ux, T uy, T uz, T n[3]);
 

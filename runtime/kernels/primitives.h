@@ -153,8 +153,13 @@ bool cylinderInterval(const T o[3], const T d[3], T px, T py, T pz, T ux, T uy, 
 // convex, so at most one piece is real and the other can only be a sliver
 // left by rounding next to the apex. The nappe is thus chosen by the height,
 // never by the sign of a tiny c2.
+template <class R> R coneSin(R cosA) {
+  // (1 - c)(1 + c) rather than 1 - c^2: the subtraction is exact near c = 1.
+  return std::sqrt((1 - cosA) * (1 + cosA));
+}
+
 template <class T>
-bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA,
+bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T sinA,
                   T &t0, T &t1) {
   const T u[3] = {ux, uy, uz};
   const T inf = detail::inf<T>();
@@ -167,13 +172,14 @@ bool coneInterval(const T o[3], const T d[3], T ax, T ay, T az, T ux, T uy, T uz
   for (int k = 0; k < 3; ++k)
     del[k] += tc * d[k];
   // Eberly's coefficients, c2 = (u.d)^2 - cos^2 |d|^2 and so on, written
-  // through the parts of d and del perpendicular to the axis and with
-  // sin^2 = (1 - cos)(1 + cos): formed directly, 1 - cos^2 loses
-  // log2(1 / sin^2) bits for narrow cones, as 1 - (d.u)^2 does for cylinders.
+  // through the parts of d and del perpendicular to the axis and with sin^2
+  // from the caller's sinA: any sin^2 formed from cosA in T is 0 once a thin
+  // cone's cos rounds to 1 (0.01 degrees in float), and loses log2(1 / sin^2)
+  // bits before that, as 1 - (d.u)^2 does for cylinders.
   T hD = detail::dot3(u, del), hV = detail::dot3(u, d);
   T dp[3] = {d[0] - hV * ux, d[1] - hV * uy, d[2] - hV * uz};
   T ep[3] = {del[0] - hD * ux, del[1] - hD * uy, del[2] - hD * uz};
-  T h2 = cosA * cosA, s2 = (1 - cosA) * (1 + cosA);
+  T h2 = cosA * cosA, s2 = sinA * sinA;
   T dd = detail::dot3(dp, dp), ee = detail::dot3(ep, ep);
   T c2 = hV * hV * s2 - h2 * dd;
   T c1 = hV * hD * s2 - h2 * detail::dot3(dp, ep);
@@ -287,9 +293,13 @@ void cylinderNormal(const T x[3], T px, T py, T pz, T ux, T uy, T uz, T n[3]) {
   detail::normalize3(n, fx / fl, fy / fl, fz / fl);
 }
 
-// The gradient of F(x) = cosA |x - a| - (x - a).u, which is <= 0 inside.
+// The gradient of F(x) = cosA |x - a| - (x - a).u, which is <= 0 inside:
+// cosA w / |w| - u for w = x - a. With h = w.u and r = w - h u (|r| = rho),
+// |w| times it is cosA r + (cosA h - |w|) u, and for h >= 0 the axial term
+// cancels (to 0 in float at 0.01 degrees), so it is formed as
+// -(sin^2 h^2 + rho^2) / (cosA h + |w|); behind the apex it does not cancel.
 template <class T>
-void coneNormal(const T x[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T n[3]) {
+void coneNormal(const T x[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T sinA, T n[3]) {
   T w[3] = {x[0] - ax, x[1] - ay, x[2] - az};
   T len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   if (!(len > 0)) { // the apex: the axis pointing away is a normal of the tip
@@ -298,10 +308,13 @@ void coneNormal(const T x[3], T ax, T ay, T az, T ux, T uy, T uz, T cosA, T n[3]
     n[2] = -uz;
     return;
   }
-  T k = cosA / len;
-  n[0] = k * w[0] - ux;
-  n[1] = k * w[1] - uy;
-  n[2] = k * w[2] - uz;
+  T h = w[0] * ux + w[1] * uy + w[2] * uz;
+  T r[3] = {w[0] - h * ux, w[1] - h * uy, w[2] - h * uz};
+  T rho2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  T axial = h >= 0 ? -(sinA * sinA * h * h + rho2) / (cosA * h + len) : cosA * h - len;
+  n[0] = cosA * r[0] + axial * ux;
+  n[1] = cosA * r[1] + axial * uy;
+  n[2] = cosA * r[2] + axial * uz;
   detail::normalize3(n, -ux, -uy, -uz);
 }
 

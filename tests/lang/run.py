@@ -22,6 +22,8 @@ import sys
 
 
 def numbers_match(want, got, rel):
+    if want == got:
+        return True
     try:
         w, g = float(want), float(got)
     except ValueError:
@@ -59,7 +61,7 @@ def run_one(csgc, path):
     if args is None:
         args = ["query"] if stdin else ["check"]
     cmd = [csgc, args[0], path] + args[1:]
-    proc = subprocess.run(cmd, input="\n".join(stdin) + "\n", capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(cmd, input="\n".join(stdin) + "\n", capture_output=True, text=True, errors="replace", timeout=60)
     problems = []
     rel = 1e-6 if "f32" in args else 1e-12
     got_out = proc.stdout.splitlines()

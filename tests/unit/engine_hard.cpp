@@ -188,14 +188,12 @@ TEMPLATE_TEST_CASE("hard: very narrow and very wide cones", "[engine][hard]", fl
       Answer<T> a = ask(r.o, r.d, T(0));
       INFO("angle " << static_cast<double>(degrees));
       CHECK_FALSE(std::isnan(a.t));
-      const LD cosA = std::cos(degrees * 3.14159265358979323846264338327950288L / 180);
-      if (!(static_cast<T>(cosA) < 1))
-        return; // cos rounds to 1 in T: the cone is a ray, and only no-NaN is asked
       REQUIRE(a.crossings.size() == 2);
       const LD want = -x0 - z * tanA;
-      // cos(angle) itself is rounded to T: a relative error eps in cos moves
-      // the surface by z eps / (cos sin), besides the usual eps |x0|.
-      const LD scale = -x0 + z / (cosA * std::sqrt(1 - cosA * cosA));
+      // cos and sin of the angle are each rounded to T (a thin cone's cos is
+      // 1.0f, its sin is not), so tan(angle) is off by a few eps: the
+      // surface moves by z tan(angle) eps, besides the usual eps |x0|.
+      const LD scale = -x0 + z * tanA;
       CHECK(within(a.t, want, scale, 64));
     });
   }

@@ -18,7 +18,6 @@ using check::Vec3;
 
 namespace {
 
-Vec3 sub(const Vec3 &a, const Vec3 &b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 long double dot(const Vec3 &a, const Vec3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 // Newell's normal of a face (not normalized).

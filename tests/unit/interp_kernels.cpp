@@ -249,10 +249,10 @@ TEMPLATE_TEST_CASE("kernels: normals", "[kernels]", float, double, long double) 
   CHECK(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == Approx(1));
   CHECK(n[2] == 0);
   const T onCone[3] = {1, 0, 1};
-  coneNormal(onCone, T(0), T(0), T(0), T(0), T(0), T(1), T(std::sqrt(0.5L)), n);
+  coneNormal(onCone, T(0), T(0), T(0), T(0), T(0), T(1), T(std::sqrt(0.5L)), T(std::sqrt(0.5L)), n);
   CHECK(n[0] == Approx(std::sqrt(0.5)));
   CHECK(n[2] == Approx(-std::sqrt(0.5)));
   const T apex[3] = {0, 0, 0};
-  coneNormal(apex, T(0), T(0), T(0), T(0), T(0), T(1), T(0.5), n);
+  coneNormal(apex, T(0), T(0), T(0), T(0), T(0), T(1), T(0.5), T(std::sqrt(0.75L)), n);
   CHECK(n[2] == -1);
 }

@@ -75,9 +75,9 @@ TEST_CASE("jit: optimized IR keeps IEEE semantics", "[jit]") {
   CHECK(ir.find("define void @scene_hit_packet_f32(") != std::string::npos);
   for (const char *flag : {" fast ", " nnan ", " ninf ", " afn ", " reassoc ", " nsz ", " arcp ", " contract "})
     CHECK(ir.find(flag) == std::string::npos);
-  // Everything was inlined: no kernel survives as a function of its own.
-  CHECK(ir.find("define internal i32 @csgc_k_sphere_f64") == std::string::npos);
-  CHECK(ir.find("call i32 @csgc_k_") == std::string::npos);
+  // The primitive kernels were inlined with the scene's constants.
+  CHECK(ir.find("@csgc_k_sphere_f64") == std::string::npos);
+  CHECK(ir.find("@csgc_k_cone_f64") == std::string::npos);
 
   jit::JitOptions fma;
   fma.fma = true;

@@ -109,7 +109,7 @@ TEST_CASE("an error is reported at its session position and leaves the scene alo
   s.run({"r = 2;", "sphere(r);"});
   s.err.str("");
   s.run({"r = -1;"});
-  CHECK(s.err.str().find("<repl>:7:") == 0); // the sphere(r) line
+  CHECK(s.err.str().find("<repl>:6:8:") == 0); // at the sphere(r) line, not the new one
   CHECK(s.repl.program().entries().size() == 3);
 }
 

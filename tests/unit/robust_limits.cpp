@@ -92,7 +92,7 @@ TEST_CASE("robust: values that double at each name are stopped by the work budge
   Run doubling(text);
   Lines e = doubling.errors();
   REQUIRE_FALSE(e.empty());
-  CHECK(e[0].find("constant expressions make too many values (limit 50000000)") != std::string::npos);
+  CHECK(e[0].find("constant expressions make too many values (limit 2000000)") != std::string::npos);
 
   // an outer product of two long vectors: n^2 values from 2n
   std::string col = "[", row = "[[";
@@ -101,27 +101,36 @@ TEST_CASE("robust: values that double at each name are stopped by the work budge
     row += std::string(i ? "," : "") + "1";
   }
   Run outer("m = " + col + "] * " + row + "]];\ncube(m[0][0]);\n");
-  CHECK(outer.errors() == Lines{"1:5: constant expressions make too many values (limit 50000000)"});
+  CHECK(outer.errors() == Lines{"1:5: constant expressions make too many values (limit 2000000)"});
 
   // well inside the budget, the same shapes evaluate
   Run small("a0 = [1, 1];\na1 = [a0, a0];\na2 = [a1, a1];\ncube(a2[1][0][1]);\n");
   CHECK(small.errors().empty());
 }
 
-TEST_CASE("robust: the deepest constant chain of the deepest expressions does not overflow the stack",
+TEST_CASE("robust: a chain of deep expressions stops at kMaxEvalNesting, not at the stack's end",
           "[robust]") {
-  // kMaxConstantDepth levels of names, each behind ~250 levels of expression
-  // nesting: the two bounds multiply on the evaluator's stack.
-  const std::string wrap = repeat("-(", 120);
-  const std::string unwrap = repeat(")", 120);
-  std::string text;
-  const int n = check::kMaxConstantDepth - 10;
-  for (int i = 0; i < n; ++i)
-    text += "a" + std::to_string(i) + " = " + wrap + "a" + std::to_string(i + 1) + unwrap + ";\n";
-  text += "a" + std::to_string(n) + " = 1;\ncube(a0);\n";
-  Run deep(text);
-  CHECK(deep.errors().empty());
-  REQUIRE(deep.c.scene);
+  // Each constant sits behind 120 levels of expression nesting; the parser
+  // bounds one expression and kMaxConstantDepth the chain, but together they
+  // would multiply to 10^5 frames.
+  REQUIRE(check::kMaxEvalNesting == 2500);
+  const std::string wrap = repeat("-(", 120), unwrap = repeat(")", 120);
+  auto chain = [&](int n) {
+    std::string text;
+    for (int i = 0; i < n; ++i)
+      text += "a" + std::to_string(i) + " = " + wrap + "a" + std::to_string(i + 1) + unwrap + ";\n";
+    return text + "a" + std::to_string(n) + " = 2;\ncube(a0);\n";
+  };
+  Run deep(chain(check::kMaxConstantDepth - 10));
+  Lines e = deep.errors();
+  REQUIRE(e.size() == 1);
+  CHECK(e[0] == "21:164: constants and expressions nest too deeply (limit 2500 levels)");
+
+  // just inside the bound: 19 x 121 levels
+  Run ok(chain(19));
+  CHECK(ok.errors().empty());
+  REQUIRE(ok.c.scene);
+  CHECK(ok.c.checked.root->children.at(0)->size[0] == 2);
 }
 
 TEST_CASE("robust: binary junk gives bounded errors, never a crash", "[robust]") {

@@ -42,7 +42,6 @@ struct Ray {
   L expect;        // the hand answer; NaN: "whatever the reference says"
   double cond = 1; // stated amplification of the bound (near-degenerate rays)
   std::string what;
-  std::string knownF32; // non-empty: a known f32 failure, checked in a [!mayfail] test (the reason)
 };
 
 struct Case {
@@ -129,11 +128,10 @@ std::vector<Case> hardCases() {
     SceneBuilder b;
     b.cone({0, 0, 0}, {0, 0, 1}, deg);
     L w = std::tan(deg * kPi / 180); // half-width at height 1
+    // In f32, cos(0.01 deg) = 1 - 1.5e-8 rounds to 1.0f: the f32 opening comes from the sin passed alongside.
     add("cone " + std::to_string(double(deg)), b,
         {ray("along the axis from below", {0, 0, -1}, {0, 0, 1}, 1),
          ray("across at height 1 from inside", {0, 0, 1}, {1, 0, 0}, w, 1e2)});
-    if (deg < 1) // cos(0.01 deg) = 1 - 1.5e-8 rounds to 1.0f: the f32 cone has no opening
-      cases.back().rays.back().knownF32 = "the cone is parameterized by cos(angle), which is 1.0f for 0.01 deg";
   }
   { // half-space z <= 0: rays in its plane with +0 and -0 components
     SceneBuilder b;
@@ -339,16 +337,10 @@ void checkReference(const Case &c, const csgc::Interpreter<L> &ref) {
   }
 }
 
-// known = false: every ray except the known f32 failures; true: only those.
-void runEngine(const std::string &engine, const Case &c, const csgc_scene &s, const csgc::Interpreter<L> &ref,
-               bool known = false) {
+void runEngine(const std::string &engine, const Case &c, const csgc_scene &s, const csgc::Interpreter<L> &ref) {
   for (const Ray &r : c.rays) {
-    if (!known)
-      checkRay<double>(engine, c, r, s, ref);
-    if (known == !r.knownF32.empty()) {
-      INFO("known issue: " << r.knownF32);
-      checkRay<float>(engine, c, r, s, ref);
-    }
+    checkRay<double>(engine, c, r, s, ref);
+    checkRay<float>(engine, c, r, s, ref);
   }
 }
 
@@ -380,27 +372,5 @@ TEST_CASE("stability: the JIT survives the hard cases, FMA off and on", "[stabil
       REQUIRE(backend);
       runEngine(fma ? "jit-fma" : "jit", c, backend->table(), ref);
     }
-  }
-}
-
-// Failures reported, not hidden: Catch2 runs and prints them but they do not
-// fail the suite. Fix (kernels, the interp helper's): carry a cone by
-// tan^2(angle) and work with the components perpendicular to its axis, as the
-// cylinder does (inside: |x_perp|^2 <= tan^2(angle) (x.u)^2), instead of
-// cos^2(angle) |x|^2, which cancels for thin cones and is 1 in f32 at 0.01 deg.
-TEST_CASE("stability: known f32 failures (thin cones)", "[stability][!mayfail]") {
-  for (const Case &c : hardCases()) {
-    bool any = false;
-    for (const Ray &r : c.rays)
-      any = any || !r.knownF32.empty();
-    if (!any)
-      continue;
-    csgc::Interpreter<L> ref(c.scene);
-    auto backend = csgc::makeInterpreterBackend(c.scene);
-    runEngine("interp", c, backend->table(), ref, true);
-    std::string error;
-    auto jit = csgc::jit::compileScene(c.scene, csgc::jit::JitOptions{}, &error);
-    REQUIRE(jit);
-    runEngine("jit", c, jit->table(), ref, true);
   }
 }

@@ -1,0 +1,177 @@
+// scale_bench.cpp: how compile time, memory and ray cost grow with a scene's
+// size (csgc_scale_bench FILE.csg [--size 512] [--threads 2] [--embree]).
+//
+// One scene per process, so the max RSS is this scene's. Compile time is
+// source -> IR (BVHs included) -> interpreter ready. Rays: a size x size
+// pinhole camera at (0, 0, 5) framing [-1, 1]^3, phi with tmin = 0 in float,
+// rows split over the threads. With --embree, the same rays through Embree 3
+// (RTC_GEOMETRY_TYPE_SPHERE_POINT over the IR's unmapped sphere leaves), its
+// build time, and how many rays the two disagree on (hit vs miss, or t
+// farther apart than 1e-4 relative).
+#include "compiler/interp/interpreter.h"
+#include "compiler/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <sys/resource.h>
+#include <thread>
+#include <vector>
+
+#ifdef CSGC_HAVE_EMBREE
+#include <embree3/rtcore.h>
+#endif
+
+using namespace csgc;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double maxRssMiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0; // kilobytes on Linux
+}
+
+struct Camera {
+  int size;
+  void ray(int x, int y, float o[3], float d[3]) const {
+    const float s = 0.3f; // tan of the half field of view: [-1, 1]^3 fills the frame
+    float u = ((x + 0.5f) / size * 2 - 1) * s, v = ((y + 0.5f) / size * 2 - 1) * s;
+    float len = std::sqrt(u * u + v * v + 1);
+    o[0] = 0, o[1] = 0, o[2] = 5;
+    d[0] = u / len, d[1] = v / len, d[2] = -1 / len;
+  }
+};
+
+// Runs body(row) over the rows on `threads` threads; returns the seconds.
+template <class F> double overRows(int rows, int threads, F body) {
+  auto t0 = Clock::now();
+  std::vector<std::thread> pool;
+  for (int k = 0; k < threads; ++k)
+    pool.emplace_back([&, k] {
+      for (int y = k; y < rows; y += threads)
+        body(y);
+    });
+  for (auto &t : pool)
+    t.join();
+  return seconds(t0, Clock::now());
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: csgc_scale_bench FILE.csg [--size N] [--threads N] [--embree]\n");
+    return 2;
+  }
+  std::string path = argv[1];
+  int size = 512, threads = 2;
+  bool embree = false;
+  for (int i = 2; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
+      size = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--embree"))
+      embree = true;
+  }
+
+  auto c0 = Clock::now();
+  std::string error;
+  SourcePtr src = readSourceFile(path, &error);
+  if (!src) {
+    std::fprintf(stderr, "csgc_scale_bench: error: %s\n", error.c_str());
+    return 1;
+  }
+  Compilation comp(src);
+  compileSource(comp);
+  if (!comp.scene) {
+    std::fputs(comp.diags.render(false).c_str(), stderr);
+    return 1;
+  }
+  auto c1 = Clock::now();
+  Interpreter<float> interp(*comp.scene);
+  auto c2 = Clock::now();
+  const double rssCompile = maxRssMiB();
+
+  Camera cam{size};
+  std::vector<float> ts(static_cast<size_t>(size) * size);
+  double traceS = overRows(size, threads, [&](int y) {
+    for (int x = 0; x < size; ++x) {
+      float o[3], d[3];
+      cam.ray(x, y, o, d);
+      ts[static_cast<size_t>(y) * size + x] = interp.phi(o, d, 0.0f);
+    }
+  });
+  size_t hits = std::count_if(ts.begin(), ts.end(), [](float t) { return std::isfinite(t); });
+  const double rays = double(size) * size;
+  std::printf("file=%s leaves=%zu nodes=%zu front_s=%.4f interp_build_s=%.4f compile_s=%.4f rss_mib=%.1f "
+              "trace_s=%.4f mrays_s=%.3f hits=%zu",
+              path.c_str(), comp.scene->leaves.size(), comp.scene->nodes.size(), seconds(c0, c1),
+              seconds(c1, c2), seconds(c0, c2), rssCompile, traceS, rays / traceS / 1e6, hits);
+
+#ifdef CSGC_HAVE_EMBREE
+  if (embree) {
+    auto e0 = Clock::now();
+    std::string config = "threads=" + std::to_string(threads);
+    RTCDevice dev = rtcNewDevice(config.c_str());
+    RTCScene sc = rtcNewScene(dev);
+    std::vector<std::array<float, 4>> pts;
+    for (const ir::Leaf &leaf : comp.scene->leaves)
+      if (!leaf.mapped && leaf.parts.size() == 1 && leaf.parts[0].kind == ir::PartKind::Sphere) {
+        const ir::Part &p = leaf.parts[0];
+        pts.push_back({float(p.a[0]), float(p.a[1]), float(p.a[2]), float(p.s)});
+      }
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+    auto *v = static_cast<float *>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 16, pts.size()));
+    std::memcpy(v, pts.data(), pts.size() * 16);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(sc, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(sc);
+    auto e1 = Clock::now();
+    std::vector<float> te(ts.size());
+    double embreeS = overRows(size, threads, [&](int y) {
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      for (int x = 0; x < size; ++x) {
+        float o[3], d[3];
+        cam.ray(x, y, o, d);
+        RTCRayHit rh{};
+        rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
+        rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
+        rh.ray.tnear = 0;
+        rh.ray.tfar = std::numeric_limits<float>::infinity();
+        rh.ray.mask = ~0u;
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(sc, &ctx, &rh);
+        te[static_cast<size_t>(y) * size + x] =
+            rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity() : rh.ray.tfar;
+      }
+    });
+    size_t disagree = 0;
+    for (size_t i = 0; i < ts.size(); ++i) {
+      bool a = std::isfinite(ts[i]), b = std::isfinite(te[i]);
+      if (a != b || (a && std::fabs(ts[i] - te[i]) > 1e-4f * std::max(1.0f, std::fabs(ts[i]))))
+        ++disagree;
+    }
+    std::printf(" embree_build_s=%.4f embree_trace_s=%.4f embree_mrays_s=%.3f disagree=%zu rss_all_mib=%.1f",
+                seconds(e0, e1), embreeS, rays / embreeS / 1e6, disagree, maxRssMiB());
+    rtcReleaseScene(sc);
+    rtcReleaseDevice(dev);
+  }
+#else
+  if (embree)
+    std::printf(" embree=unavailable");
+#endif
+  std::printf("\n");
+  return 0;
+}

@@ -1,0 +1,49 @@
+// bvh.h: the ray-box interval a BVH traversal orders and prunes by.
+//
+// Same rules as kernels.h (header-only, no allocation, IEEE semantics). It
+// extends lineMissesBox: besides deciding a miss it reports a conservative
+// [tNear, tFar] over the whole line (t in R), widened by pbrt's 2 gamma(3)
+// so that rounding never puts a point of the box outside it.
+#pragma once
+
+#include "runtime/kernels/kernels.h"
+
+#include <cmath>
+#include <limits>
+
+namespace csgc::kernels {
+
+// false when the line o + t d misses [lo, hi]; else the line is in the box
+// only for t in [tNear, tFar] (a zero direction component is decided by the
+// origin, so 0 * inf never arises and tNear/tFar may be -inf/+inf).
+template <class T>
+bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T &tNear, T &tFar) {
+  const T inf = std::numeric_limits<T>::infinity();
+  tNear = -inf;
+  tFar = inf;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0) {
+      if (o[k] < lo[k] || o[k] > hi[k])
+        return false;
+      continue;
+    }
+    T ta = (lo[k] - o[k]) / d[k], tb = (hi[k] - o[k]) / d[k];
+    bool pos = d[k] > 0;
+    T near = pos ? ta : tb, far = pos ? tb : ta;
+    tNear = near > tNear ? near : tNear;
+    tFar = far < tFar ? far : tFar;
+  }
+  const T u = std::numeric_limits<T>::epsilon() / 2;
+  const T slack = 2 * (3 * u / (1 - 3 * u));
+  T m = std::fabs(tNear) > std::fabs(tFar) ? std::fabs(tNear) : std::fabs(tFar);
+  if (!(m < inf)) { // an unbounded slab: keep the ends as they are
+    if (!(tNear <= tFar))
+      return false;
+    return true;
+  }
+  tNear -= slack * m;
+  tFar += slack * m;
+  return tNear <= tFar;
+}
+
+} // namespace csgc::kernels

@@ -1,0 +1,218 @@
+// bvh_union.cpp: the BVH builder's invariants, and the interpreter giving the
+// same answers through a union's BVH as through the plain fold.
+#include "compiler/interp/interpreter.h"
+#include "compiler/ir/bvh.h"
+#include "compiler/pipeline/pipeline.h"
+#include "scene_builder.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace csgc;
+using namespace csgc::test;
+
+namespace {
+
+Box randomBox(std::mt19937 &rng) {
+  std::uniform_real_distribution<double> pos(-1, 1), size(0.01, 0.3);
+  Box b;
+  for (int k = 0; k < 3; ++k) {
+    b.lo[k] = pos(rng);
+    b.hi[k] = b.lo[k] + size(rng);
+  }
+  return b;
+}
+
+bool contains(const Box &outer, const Box &inner) {
+  for (int k = 0; k < 3; ++k)
+    if (inner.lo[k] < outer.lo[k] || inner.hi[k] > outer.hi[k])
+      return false;
+  return true;
+}
+
+// Every item once, leaves small, and every box holding what is below it.
+void checkBvh(const std::vector<Box> &boxes, const std::vector<ir::BvhNode> &bvh,
+              const std::vector<int> &items) {
+  std::vector<int> seen(boxes.size(), 0);
+  std::vector<int> stack{0};
+  int visited = 0;
+  while (!stack.empty()) {
+    int i = stack.back();
+    stack.pop_back();
+    ++visited;
+    const ir::BvhNode &n = bvh.at(i);
+    if (n.count > 0) {
+      CHECK(n.count <= ir::kBvhMaxLeafItems);
+      for (int k = n.first; k < n.first + n.count; ++k) {
+        ++seen.at(items.at(k));
+        CHECK(contains(n.box, boxes[items[k]]));
+      }
+    } else {
+      CHECK(contains(n.box, bvh.at(n.left).box));
+      CHECK(contains(n.box, bvh.at(n.right).box));
+      stack.push_back(n.left);
+      stack.push_back(n.right);
+    }
+  }
+  CHECK(visited == static_cast<int>(bvh.size()));
+  for (int s : seen)
+    CHECK(s == 1);
+}
+
+// 200 random spheres and boxes, some touching along x, a few differences
+// (children with subtrees of their own) and one nested large union that gets
+// a BVH of its own inside a BVH child.
+ir::Scene randomUnion(unsigned seed, bool withBvh) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(-1, 1), rad(0.02, 0.2);
+  SceneBuilder b;
+  std::vector<int> kids;
+  for (int i = 0; i < 170; ++i) {
+    Vec3 c{pos(rng), pos(rng), pos(rng)};
+    if (i % 3 == 0) {
+      Real h = rad(rng);
+      kids.push_back(b.box({c[0] - h, c[1] - h, c[2] - h}, {c[0] + h, c[1] + h, c[2] + h}));
+    } else {
+      kids.push_back(b.sphere(c, rad(rng)));
+    }
+  }
+  for (int i = 0; i < 10; ++i) // a row of touching spheres: merges across children
+    kids.push_back(b.sphere({-1 + 0.2 * i, 0.5, 0.5}, 0.1));
+  for (int i = 0; i < 10; ++i) {
+    Vec3 c{pos(rng), pos(rng), pos(rng)};
+    int cube = b.box({c[0] - 0.2, c[1] - 0.2, c[2] - 0.2}, {c[0] + 0.2, c[1] + 0.2, c[2] + 0.2});
+    int hole = b.sphere(c, 0.15);
+    kids.push_back(b.subtract({cube, hole}));
+  }
+  std::vector<int> inner;
+  for (int i = 0; i < 12; ++i)
+    inner.push_back(b.sphere({0.1 * i - 0.6, -0.5, 0.2}, 0.07));
+  int nested = b.unite(inner);
+  int plate = b.box({-0.8, -0.6, 0.1}, {0.8, -0.4, 0.3});
+  kids.push_back(b.intersect({nested, plate}));
+  b.unite(kids);
+  ir::Scene s = b.finish();
+  if (withBvh)
+    ir::buildBvhs(s);
+  return s;
+}
+
+} // namespace
+
+TEST_CASE("bvh: binned SAH builder invariants", "[bvh]") {
+  std::mt19937 rng(7);
+  for (int n : {1, 2, 5, 200, 1000}) {
+    std::vector<Box> boxes;
+    for (int i = 0; i < n; ++i)
+      boxes.push_back(randomBox(rng));
+    std::vector<ir::BvhNode> bvh;
+    std::vector<int> items;
+    ir::buildBvh(boxes, bvh, items);
+    REQUIRE(!bvh.empty());
+    checkBvh(boxes, bvh, items);
+    if (n >= 200) // a real hierarchy, not one long list
+      CHECK(bvh.size() >= static_cast<size_t>(n / ir::kBvhMaxLeafItems));
+  }
+  // Coincident boxes cannot be split by centroid; leaves still stay small.
+  std::vector<Box> same(50, Box{{0, 0, 0}, {1, 1, 1}});
+  std::vector<ir::BvhNode> bvh;
+  std::vector<int> items;
+  ir::buildBvh(same, bvh, items);
+  checkBvh(same, bvh, items);
+}
+
+TEST_CASE("bvh: built for large bounded unions only", "[bvh]") {
+  ir::Scene s = randomUnion(1, true);
+  CHECK(!s.nodes[s.root].bvh.empty());
+  CHECK(s.nodes[s.root].bvhItems.size() == s.nodes[s.root].children.size());
+  int withBvh = 0;
+  for (const ir::Node &n : s.nodes)
+    withBvh += !n.bvh.empty();
+  CHECK(withBvh == 2); // the root and the nested union of 12
+  CHECK(ir::dump(s).find("  bvh 0 ") != std::string::npos);
+
+  SceneBuilder b;
+  std::vector<int> kids;
+  for (int i = 0; i < 20; ++i)
+    kids.push_back(b.sphere({Real(i), 0, 0}, 0.4));
+  kids.push_back(b.halfSpace({0, 0, 1}, -5)); // unbounded child: no BVH
+  b.unite(kids);
+  ir::Scene u = b.finish();
+  ir::buildBvhs(u);
+  CHECK(u.nodes[u.root].bvh.empty());
+}
+
+TEMPLATE_TEST_CASE("bvh: interpreter answers match the plain fold", "[bvh]", float, double) {
+  using T = TestType;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    Interpreter<T> plain(randomUnion(seed, false));
+    Interpreter<T> fast(randomUnion(seed, true));
+    std::mt19937 rng(seed * 101);
+    std::uniform_real_distribution<double> u(-1, 1), far(-3, 3);
+    std::vector<RayHit<T>> ca, cb;
+    int hits = 0;
+    for (int r = 0; r < 1500; ++r) {
+      T o[3], d[3];
+      for (int k = 0; k < 3; ++k) {
+        o[k] = static_cast<T>(r % 2 ? far(rng) : u(rng)); // outside and inside the cloud
+        d[k] = static_cast<T>(u(rng));
+      }
+      if (r % 5 == 0) { // axis-aligned: zero direction components, touching rows
+        d[0] = 1, d[1] = 0, d[2] = 0;
+        if (r % 10 == 0)
+          o[1] = 0.5, o[2] = T(0.5) + T(0.09) * static_cast<T>(u(rng));
+      }
+      T tmin = r % 3 == 0 ? T(0) : static_cast<T>(u(rng));
+      T pa = plain.phi(o, d, tmin), pb = fast.phi(o, d, tmin);
+      if (pa != pb) {
+        auto sa = plain.spans(o, d), sb = fast.spans(o, d);
+        std::string msg = "tmin " + std::to_string(tmin) + "\nplain:";
+        for (auto &x : sa) msg += " [" + std::to_string(x.t0) + "," + std::to_string(x.t1) + "]";
+        msg += "\nfast:";
+        for (auto &x : sb) msg += " [" + std::to_string(x.t0) + "," + std::to_string(x.t1) + "]";
+        FAIL(msg);
+      }
+      hits += std::isfinite(pa);
+      RayHit<T> ha = plain.hit(o, d, tmin), hb = fast.hit(o, d, tmin);
+      REQUIRE(ha.t == hb.t);
+      REQUIRE(ha.entering == hb.entering);
+      plain.crossings(o, d, tmin, ca);
+      fast.crossings(o, d, tmin, cb);
+      REQUIRE(ca.size() == cb.size());
+      for (size_t i = 0; i < ca.size(); ++i)
+        REQUIRE(ca[i].t == cb[i].t);
+      auto sa = plain.spans(o, d), sb = fast.spans(o, d);
+      REQUIRE(sa.size() == sb.size());
+      for (size_t i = 0; i < sa.size(); ++i) {
+        REQUIRE(sa[i].t0 == sb[i].t0);
+        REQUIRE(sa[i].t1 == sb[i].t1);
+      }
+    }
+    CHECK(hits > 300); // the rays really meet the scene
+  }
+}
+
+TEST_CASE("bvh: lowering groups a difference's subtracted children", "[bvh]") {
+  std::string src = "difference() {\n  cube(10, center=true);\n";
+  for (int i = 0; i < 12; ++i)
+    src += "  translate([" + std::to_string(i - 6) + ", 0, 0]) cube([0.5, 20, 0.5], center=true);\n";
+  src += "}\n";
+  Compilation c(std::make_shared<SourceBuffer>("sponge.csg", src));
+  compileSource(c);
+  REQUIRE(c.scene);
+  const ir::Scene &s = *c.scene;
+  const ir::Node &root = s.nodes[s.root];
+  REQUIRE(root.kind == ir::NodeKind::Difference);
+  REQUIRE(root.children.size() == 2);
+  const ir::Node &cut = s.nodes[root.children[1]];
+  CHECK(cut.kind == ir::NodeKind::Union);
+  CHECK(cut.children.size() == 12);
+  CHECK(!cut.bvh.empty());
+  // A ray along x through the bars at x = -5..5: 10 pieces of the cube survive.
+  Interpreter<double> in(s);
+  const double o[3] = {-20, 0, 0}, d[3] = {1, 0, 0};
+  CHECK(in.spans(o, d).size() == 10);
+  CHECK(in.phi(o, d, 0) == Approx(15.25));
+}
