@@ -188,9 +188,8 @@ CodegenOptions codegenOptions(const TargetChoice &t, const JitOptions &opt, std:
   return cg;
 }
 
-// The JIT backend compiles each entry point in its own module the first time
-// it is called: a query that asks only for phi_f64 pays for phi_f64 alone,
-// which is what keeps source-to-answer latency low. The table holds
+// The JIT backend compiles the entry points of a precision the first time one
+// of them is called: a query in f64 never pays for the f32 code. The table holds
 // trampolines that load the compiled function (one atomic load) and call it.
 // If a later compile fails (it cannot for a scene whose first entry compiled,
 // short of memory exhaustion), the backend answers from the interpreter,
@@ -249,19 +248,23 @@ private:
     cg.jitThunks = true;
     cg.f32 = f32;
     cg.f64 = !f32;
-    cg.entries = 1u << e;
+    // All entry points of one precision share a module: one compile per
+    // precision actually used (the fixed cost of a module, parsing the kernel
+    // bitcode and setting up code generation, dominates small scenes).
+    cg.entries = (1u << kEntryCount) - 1;
     auto m = compileModule(*context, scene_, cg, target_, *tm_, opt_);
     if (!m)
       return m.takeError();
     if (Error err = jit_->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
       return std::move(err);
-    std::string symbol = std::string(kJitThunkPrefix) + "_" + kEntryNames[e] + (f32 ? "_f32" : "_f64");
-    auto addr = jit_->lookup(symbol);
-    if (!addr)
-      return addr.takeError();
-    void *fn = addr->toPtr<void *>();
-    slots_[f32][e].store(fn, std::memory_order_release);
-    return fn;
+    for (int i = 0; i < kEntryCount; ++i) {
+      std::string symbol = std::string(kJitThunkPrefix) + "_" + kEntryNames[i] + (f32 ? "_f32" : "_f64");
+      auto addr = jit_->lookup(symbol);
+      if (!addr)
+        return addr.takeError();
+      slots_[f32][i].store(addr->toPtr<void *>(), std::memory_order_release);
+    }
+    return slots_[f32][e].load(std::memory_order_acquire);
   }
 
   void *fallback(Entry e, bool f32) const {

@@ -192,8 +192,13 @@ TEMPLATE_TEST_CASE("hard: very narrow and very wide cones", "[engine][hard]", fl
       const LD want = -x0 - z * tanA;
       // cos and sin of the angle are each rounded to T (a thin cone's cos is
       // 1.0f, its sin is not), so tan(angle) is off by a few eps: the
-      // surface moves by z tan(angle) eps, besides the usual eps |x0|.
-      const LD scale = -x0 + z * tanA;
+      // surface moves by z tan(angle) eps, besides the usual eps |x0|. The
+      // scene keeps only cos, in long double, and sin comes from it: an
+      // error eps_LD in cos moves the surface by z eps_LD / (cos sin), which
+      // counts where T is long double.
+      const LD cosA = std::cos(degrees * 3.14159265358979323846264338327950288L / 180);
+      const LD ldInT = std::numeric_limits<LD>::epsilon() / static_cast<LD>(std::numeric_limits<T>::epsilon());
+      const LD scale = -x0 + z * tanA + ldInT * z / (cosA * std::sqrt((1 - cosA) * (1 + cosA)));
       CHECK(within(a.t, want, scale, 64));
     });
   }
