@@ -1,6 +1,7 @@
 // cmd_render.cpp: `csgc render FILE -o OUT`: a picture of the scene.
 #include "driver/commands.h"
 #include "driver/common.h"
+#include "driver/output_files.h"
 #include "driver/scene_view.h"
 
 #include "render/cli.h"
@@ -77,6 +78,7 @@ Command addRender(CLI::App &app) {
         std::fflush(stderr);
       };
     }
+    opt.onTemporary = trackTemporary; // an interrupt removes the images being written
     render::RenderStats stats;
     if (!render::renderToFiles(view, opt, &stats, &error)) {
       std::fprintf(stderr, "csgc: error: %s\n", error.c_str());

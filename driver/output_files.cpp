@@ -49,6 +49,11 @@ void installInterruptCleanup() {
   std::signal(SIGTERM, onInterrupt);
 }
 
+void trackTemporary(const std::string &path, bool live) {
+  installInterruptCleanup();
+  track(path, live);
+}
+
 PendingOutputs::PendingOutputs() { installInterruptCleanup(); }
 
 PendingOutputs::~PendingOutputs() {

@@ -14,6 +14,11 @@ namespace csgc::driver {
 // Installs the SIGINT/SIGTERM handler (once).
 void installInterruptCleanup();
 
+// Registers (live) or unregisters a temporary file that the handler removes
+// if an interrupt comes while it is registered; installs the handler. For
+// temporaries that a library makes (the renderer's images).
+void trackTemporary(const std::string &path, bool live);
+
 class PendingOutputs {
 public:
   PendingOutputs();

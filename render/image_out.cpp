@@ -193,11 +193,18 @@ bool validateOutputs(const RenderOptions &opt, std::string *error) {
 bool writeImages(const Frame &frame, const RenderOptions &opt, std::string *error) {
   std::vector<Output> list = outputsOf(opt);
   std::vector<std::string> temps;
+  auto announce = [&](const std::string &t, bool live) {
+    if (opt.onTemporary) opt.onTemporary(t, live);
+  };
   auto cleanup = [&] {
-    for (const std::string &t : temps) ::unlink(t.c_str());
+    for (const std::string &t : temps) {
+      ::unlink(t.c_str());
+      announce(t, false);
+    }
   };
   for (const Output &o : list) {
     temps.push_back(temporaryName(o.path));
+    announce(temps.back(), true);
     if (!writeOne(frame, o, temps.back(), error)) {
       cleanup();
       return false;
@@ -214,6 +221,7 @@ bool writeImages(const Frame &frame, const RenderOptions &opt, std::string *erro
       cleanup();
       return false;
     }
+    announce(temps[k], false);
   }
   return true;
 }

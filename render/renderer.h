@@ -56,6 +56,10 @@ struct RenderOptions {
   // Called as tiles finish (serialized, from worker threads, at most every
   // ~50 ms, and once with fraction 1 at the end); the driver draws the bar.
   std::function<void(double fraction, double elapsedSeconds)> onProgress;
+  // Called with each temporary image file before it is created (live = true)
+  // and after it was renamed into place or removed (live = false), so that
+  // the driver can remove the live ones when an interrupt ends the process.
+  std::function<void(const std::string &path, bool live)> onTemporary;
 };
 
 struct RenderStats {

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -183,5 +184,75 @@ TEST_CASE("robust: csgc check on files past each limit", "[robust][tool]") {
     ToolRun missing = runTool("check '" + (scratch() / "no-such.csg").string() + "'");
     CHECK(missing.status == 1);
     CHECK(missing.err.find("no such file") != std::string::npos);
+  }
+}
+
+namespace {
+
+// Starts `csgc ARGS` (stdout and stderr to /dev/null), waits until a
+// temporary file appears in `dir` (a name holding `marker`), interrupts the
+// process with SIGINT there and returns its wait status; -1 when the process
+// ended before any temporary was seen.
+int interruptWhileWriting(const std::string &args, const fs::path &dir, const std::string &marker) {
+  std::string cmd = std::string("exec '") + CSGC_BINARY + "' " + args + " >/dev/null 2>&1";
+  pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char *>(nullptr));
+    _exit(127);
+  }
+  for (;;) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid)
+      return -1; // finished first
+    for (const auto &e : fs::directory_iterator(dir)) {
+      if (e.path().filename().string().find(marker) != std::string::npos) {
+        kill(pid, SIGINT);
+        waitpid(pid, &status, 0);
+        return status;
+      }
+    }
+    usleep(500);
+  }
+}
+
+std::vector<std::string> filesIn(const fs::path &dir) {
+  std::vector<std::string> names;
+  for (const auto &e : fs::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  return names;
+}
+
+} // namespace
+
+TEST_CASE("robust: an interrupt while writing leaves neither a partial output nor a temporary", "[robust][tool]") {
+  SECTION("render (colour and depth images)") {
+    fs::path dir = scratch() / "interrupt-render";
+    fs::create_directories(dir);
+    std::string scene = std::string(CSGC_SOURCE_DIR) + "/examples/showcase.csg";
+    // Big images take long enough to encode for the interrupt to land
+    // while a temporary exists.
+    int status = interruptWhileWriting("render '" + scene + "' --size 4000x3000 --quiet -o '" +
+                                           (dir / "out.png").string() + "' --depth '" + (dir / "d.exr").string() + "'",
+                                       dir, ".csgc-tmp-");
+    REQUIRE(status != -1);
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == SIGINT);
+    CHECK(filesIn(dir).empty());
+  }
+  SECTION("compile (object file and header)") {
+    fs::path dir = scratch() / "interrupt-compile";
+    fs::create_directories(dir);
+    // A few hundred leaves: seconds of code generation.
+    std::string text = "union() {\n";
+    for (int i = 0; i < 300; ++i)
+      text += "  translate([" + std::to_string(i % 17) + ", " + std::to_string(i / 17) + ", 0]) cube(0.5);\n";
+    fs::path scene = writeFile("many.csg", text + "}\n");
+    int status = interruptWhileWriting("compile '" + scene.string() + "' -o '" + (dir / "s.o").string() +
+                                           "' --header '" + (dir / "s.h").string() + "'",
+                                       dir, ".tmp");
+    REQUIRE(status != -1);
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == SIGINT);
+    CHECK(filesIn(dir).empty());
   }
 }
