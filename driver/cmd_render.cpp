@@ -53,6 +53,7 @@ Command addRender(CLI::App &app) {
   return [a] {
     render::RenderOptions &opt = a->opt;
     std::string error;
+    opt.onTemporary = trackTemporary; // an interrupt removes the files being written
     // Bad outputs are reported before any work is done.
     if (!render::validateOutputs(opt, &error)) {
       std::fprintf(stderr, "csgc: error: %s\n", error.c_str());
@@ -78,7 +79,6 @@ Command addRender(CLI::App &app) {
         std::fflush(stderr);
       };
     }
-    opt.onTemporary = trackTemporary; // an interrupt removes the images being written
     render::RenderStats stats;
     if (!render::renderToFiles(view, opt, &stats, &error)) {
       std::fprintf(stderr, "csgc: error: %s\n", error.c_str());

@@ -69,7 +69,7 @@ std::string temporaryName(const std::string &path) {
       .string();
 }
 
-bool checkOutput(const Output &o, std::string *error) {
+bool checkOutput(const Output &o, const RenderOptions &opt, std::string *error) {
   auto fail = [&](std::string msg) {
     if (error) *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, msg);
     return false;
@@ -90,10 +90,15 @@ bool checkOutput(const Output &o, std::string *error) {
   if (fs::is_directory(o.path, ec)) return fail("it is a directory");
   // Probe the directory with the kind of file the write will make.
   std::string probe = temporaryName(o.path);
+  if (opt.onTemporary) opt.onTemporary(probe, true);
   int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-  if (fd < 0) return fail(lowerFirst(std::strerror(errno)));
-  ::close(fd);
-  ::unlink(probe.c_str());
+  int openError = errno;
+  if (fd >= 0) {
+    ::close(fd);
+    ::unlink(probe.c_str());
+  }
+  if (opt.onTemporary) opt.onTemporary(probe, false);
+  if (fd < 0) return fail(lowerFirst(std::strerror(openError)));
   return true;
 }
 
@@ -175,7 +180,7 @@ bool validateOutputs(const RenderOptions &opt, std::string *error) {
     return false;
   }
   for (size_t a = 0; a < list.size(); ++a) {
-    if (!checkOutput(list[a], error)) return false;
+    if (!checkOutput(list[a], opt, error)) return false;
     for (size_t b = 0; b < a; ++b) {
       std::error_code ec;
       fs::path pa = fs::weakly_canonical(list[a].path, ec), pb = fs::weakly_canonical(list[b].path, ec);

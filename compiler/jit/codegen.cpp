@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 
 namespace csgc::embedded {
 extern const unsigned char kKernelsBitcode_off[];
@@ -41,7 +42,7 @@ struct Kernels {
   Function *halfSpaceNormal, *sphereNormal, *coneNormal, *cylinderNormal;
   Function *convexBegin, *convexAdd, *convexEnd;
   Function *unite, *intersect, *subtract;
-  Function *firstCrossing, *crossingList, *missesBox;
+  Function *firstCrossing, *crossingList, *missesBoxInv;
 };
 
 // Rounds a folded parameter to the engine's precision the way the
@@ -103,13 +104,14 @@ public:
     if (Error e = findKernels())
       return e;
     auto want = [&](int i) { return (opt.entries >> i) & 1u; };
-    Function *eval = emitEval();
+    Function *eval = emitEval(false);
+    Function *evalLane = want(3) || want(4) ? emitEval(true) : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
     Function *phi = want(0) || want(3) ? emitPhi(eval) : nullptr;
     Function *hit = want(1) || want(4) ? emitHit(eval, normal) : nullptr;
     Function *crossings = want(2) ? emitCrossings(eval, normal) : nullptr;
-    Function *phiPacket = want(3) ? emitPhiPacket(phi) : nullptr;
-    Function *hitPacket = want(4) ? emitHitPacket(hit) : nullptr;
+    Function *phiPacket = want(3) ? emitPhiPacket(evalLane) : nullptr;
+    Function *hitPacket = want(4) ? emitHitPacket(evalLane, normal) : nullptr;
     Function *entries[] = {phi, hit, crossings, phiPacket, hitPacket};
     if (opt.jitThunks) {
       // Only the thunks are looked up; the entries stay internal so that
@@ -141,9 +143,14 @@ private:
   Kernels k{};
   std::vector<int> capacity; // spans each node's output buffer holds
 
-  // The function being emitted and its ray.
+  // The function being emitted and its ray: its direction's reciprocals for
+  // the box tests (scalar code), or the packet's box masks and this lane
+  // (packet code: bit `lane` of word `slot` says whether the lane's line
+  // meets the slot-th box tested, in the order node() tests them).
   Function *F = nullptr;
-  Value *rayO = nullptr, *rayD = nullptr;
+  Value *rayO = nullptr, *rayD = nullptr, *rayInv = nullptr;
+  Value *laneMasks = nullptr, *laneIndex = nullptr;
+  int nextSlot = 0;
   Value *scratchT0 = nullptr, *scratchT1 = nullptr;
 
   std::string name(const std::string &entry) const { return opt.prefix + "_" + entry + "_" + suffix; }
@@ -173,7 +180,7 @@ private:
         {"difference", &k.subtract},
         {"first_crossing", &k.firstCrossing},
         {"crossing_list", &k.crossingList},
-        {"misses_box", &k.missesBox},
+        {"misses_box_inv", &k.missesBoxInv},
     };
     for (auto &[base, slot] : all)
       if (Error e = get(base, *slot))
@@ -239,11 +246,30 @@ private:
 
   // --- evaluation: the span list of the whole scene ---------------------------
 
+  double boxLo(const ir::Box &box, int i) const {
+    return f32 ? boundDown<float>(box.lo[i]) : boundDown<double>(box.lo[i]);
+  }
+  double boxHi(const ir::Box &box, int i) const {
+    return f32 ? boundUp<float>(box.hi[i]) : boundUp<double>(box.hi[i]);
+  }
+
   Value *missesBox(const ir::Box &box) {
-    auto lo = [&](int i) { return lit(f32 ? boundDown<float>(box.lo[i]) : boundDown<double>(box.lo[i])); };
-    auto hi = [&](int i) { return lit(f32 ? boundUp<float>(box.hi[i]) : boundUp<double>(box.hi[i])); };
-    Value *miss = B.CreateCall(k.missesBox, {rayO, rayD, lo(0), lo(1), lo(2), hi(0), hi(1), hi(2)});
+    if (laneMasks) {
+      Value *word = B.CreateLoad(i32, elem(laneMasks, i32, nextSlot++));
+      Value *bit = B.CreateAnd(B.CreateLShr(word, laneIndex), int32(1));
+      return B.CreateICmpEQ(bit, int32(0));
+    }
+    Value *miss = B.CreateCall(k.missesBoxInv, {rayO, rayD, rayInv, lit(boxLo(box, 0)), lit(boxLo(box, 1)),
+                                                lit(boxLo(box, 2)), lit(boxHi(box, 0)), lit(boxHi(box, 1)),
+                                                lit(boxHi(box, 2))});
     return B.CreateICmpNE(miss, int32(0));
+  }
+
+  // Whether node() tests this node's box (given the box tested above it).
+  bool testsBox(const ir::Node &n, const ir::Box *covered) const {
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return false;
+    return !(allInfinite(n.bounds) || (covered && sameBox(*covered, n.bounds)));
   }
 
   // Writes node `index`'s spans to dest and returns their count. `covered`
@@ -252,7 +278,7 @@ private:
     const ir::Node &n = S.nodes[index];
     if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
       return int32(0);
-    if (allInfinite(n.bounds) || (covered && sameBox(*covered, n.bounds)))
+    if (!testsBox(n, covered))
       return nodeBody(n, dest, covered);
     // A line that misses the box meets nothing inside it: skip the subtree.
     BasicBlock *pre = B.GetInsertBlock();
@@ -396,14 +422,30 @@ private:
   int rootCapacity() const { return S.root >= 0 ? capacity[S.root] : 1; }
 
   // int32 eval(const T o[3], const T d[3], Span *out): the scene's spans.
-  Function *emitEval() {
-    begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr}, true);
+  // The lane form, eval_lane(o, d, const int32 *masks, int32 lane, out),
+  // reads its box tests from the packet's masks (emitBoxMasks).
+  Function *emitEval(bool lane) {
+    if (lane)
+      begin(opt.prefix + "_eval_lane_" + suffix, i32, {ptr, ptr, ptr, i32, ptr}, true);
+    else
+      begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr}, true);
     rayO = F->getArg(0);
     rayD = F->getArg(1);
+    Value *out = F->getArg(lane ? 4 : 2);
+    laneMasks = lane ? F->getArg(2) : nullptr;
+    laneIndex = lane ? F->getArg(3) : nullptr;
+    nextSlot = 0;
+    rayInv = nullptr;
+    if (!lane) { // one division per axis, shared by every box test
+      rayInv = stackArray(T, 3, "inv");
+      for (int i = 0; i < 3; ++i)
+        store(B.CreateFDiv(lit(1), load(rayD, i)), rayInv, i);
+    }
     scratchT0 = stackArray(T, 1, "t0");
     scratchT1 = stackArray(T, 1, "t1");
-    Value *count = S.root >= 0 ? node(S.root, F->getArg(2), nullptr) : int32(0);
+    Value *count = S.root >= 0 ? node(S.root, out, nullptr) : int32(0);
     B.CreateRet(count);
+    laneMasks = laneIndex = nullptr;
     return F;
   }
 
@@ -553,32 +595,154 @@ private:
     }
   }
 
-  // Packets as a loop over lanes of the scalar code (inlined by the optimizer).
-  Function *emitPhiPacket(Function *phi) {
+  // --- packets: box tests for all lanes at once, then the lanes' spans ------
+
+  VectorType *vecT() const { return FixedVectorType::get(T, width); }
+  Value *splat(double v) { return ConstantVector::getSplat(ElementCount::getFixed(width), ConstantFP::get(T, v)); }
+  // select(a > b, a, b), the kernels' maxOf (no NaN reaches it).
+  Value *vmax(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOGT(a, b), a, b); }
+  Value *vmin(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOLT(a, b), a, b); }
+
+  // The lanes whose line meets the box: lineMissesBoxInv on W lanes,
+  // branch-free (a zero direction component is decided by the origin).
+  Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3]) {
+    const double inf = INFINITY;
+    Value *tNear = splat(-inf), *tFar = splat(inf);
+    Value *outside = nullptr;
+    for (int k = 0; k < 3; ++k) {
+      Value *lo = splat(boxLo(box, k)), *hi = splat(boxHi(box, k));
+      Value *zero = B.CreateFCmpOEQ(d[k], splat(0));
+      Value *out = B.CreateAnd(zero, B.CreateOr(B.CreateFCmpOLT(o[k], lo), B.CreateFCmpOGT(o[k], hi)));
+      outside = outside ? B.CreateOr(outside, out) : out;
+      Value *ta = B.CreateFMul(B.CreateFSub(lo, o[k]), inv[k]);
+      Value *tb = B.CreateFMul(B.CreateFSub(hi, o[k]), inv[k]);
+      Value *pos = B.CreateFCmpOGT(d[k], splat(0));
+      Value *near = B.CreateSelect(zero, splat(-inf), B.CreateSelect(pos, ta, tb));
+      Value *far = B.CreateSelect(zero, splat(inf), B.CreateSelect(pos, tb, ta));
+      tNear = vmax(tNear, near);
+      tFar = vmin(tFar, far);
+    }
+    const double u = (f32 ? std::numeric_limits<float>::epsilon() : std::numeric_limits<double>::epsilon()) / 2;
+    const double slack = f32 ? double(2 * (3 * float(u) / (1 - 3 * float(u)))) : 2 * (3 * u / (1 - 3 * u));
+    Value *m = vmax(B.CreateUnaryIntrinsic(Intrinsic::fabs, tNear), B.CreateUnaryIntrinsic(Intrinsic::fabs, tFar));
+    Value *finite = B.CreateFCmpOLT(m, splat(inf));
+    Value *close = B.CreateNot(B.CreateFCmpOGT(B.CreateFSub(tNear, tFar), B.CreateFMul(splat(slack), m)));
+    Value *meets = B.CreateOr(B.CreateFCmpOLE(tNear, tFar), B.CreateAnd(finite, close));
+    return B.CreateAnd(meets, B.CreateNot(outside));
+  }
+
+  Value *maskWord(Value *lanes) {
+    return B.CreateZExt(B.CreateBitCast(lanes, IntegerType::get(C, width)), i32);
+  }
+
+  // Stores, in node()'s order, the lanes meeting each tested box; a subtree
+  // no lane enters is skipped (no lane's eval_lane reads its words).
+  void emitBoxMasks(int index, const ir::Box *covered, Value *parent, Value *masks, Value *const o[3],
+                    Value *const d[3], Value *const inv[3]) {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return;
+    const ir::Box *below = covered;
+    BasicBlock *join = nullptr;
+    if (testsBox(n, covered)) {
+      Value *lanes = boxHitMask(n.bounds, o, d, inv);
+      if (parent)
+        lanes = B.CreateAnd(lanes, parent);
+      B.CreateStore(maskWord(lanes), elem(masks, i32, nextSlot++));
+      parent = lanes;
+      below = &n.bounds;
+      if (n.kind != ir::NodeKind::Leaf) {
+        BasicBlock *inside = BasicBlock::Create(C, "mask.any", F);
+        join = BasicBlock::Create(C, "mask.join", F);
+        B.CreateCondBr(B.CreateICmpEQ(maskWord(lanes), int32(0)), join, inside);
+        B.SetInsertPoint(inside);
+      }
+    }
+    for (int c : n.children)
+      emitBoxMasks(c, below, parent, masks, o, d, inv);
+    if (join) {
+      B.CreateBr(join);
+      B.SetInsertPoint(join);
+    }
+  }
+
+  int countBoxTests(int index, const ir::Box *covered) const {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return 0;
+    bool tested = testsBox(n, covered);
+    int total = tested ? 1 : 0;
+    for (int c : n.children)
+      total += countBoxTests(c, tested ? &n.bounds : covered);
+    return total;
+  }
+
+  // The packet's rays as vectors and its box masks; returns the masks array.
+  Value *packetMasks(Value *rays) {
+    int tests = S.root >= 0 ? countBoxTests(S.root, nullptr) : 0;
+    Value *masks = stackArray(i32, std::max(1, tests), "masks");
+    if (tests == 0)
+      return masks;
+    Value *o[3], *d[3], *inv[3];
+    for (int c = 0; c < 3; ++c) {
+      // The caller's arrays need only the alignment of T.
+      Align a(f32 ? 4 : 8);
+      o[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, c * width), a);
+      d[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, (3 + c) * width), a);
+      inv[c] = B.CreateFDiv(splat(1), d[c]);
+    }
+    nextSlot = 0;
+    emitBoxMasks(S.root, nullptr, nullptr, masks, o, d, inv);
+    return masks;
+  }
+
+  Function *emitPhiPacket(Function *evalLane) {
     begin(name("phi_packet"), Type::getVoidTy(C), {ptr, T, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2);
+    Value *masks = packetMasks(rays);
     Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
+    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
+    Value *tag = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
     loop(int32(width), [&](Value *i) {
       gatherRay(rays, i, o, d);
-      B.CreateStore(B.CreateCall(phi, {o, d, tmin}), elem(out, T, i));
+      Value *count = B.CreateCall(evalLane, {o, d, masks, i, spans});
+      Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering});
+      B.CreateStore(t, elem(out, T, i));
     });
     B.CreateRetVoid();
     return F;
   }
 
-  Function *emitHitPacket(Function *hit) {
+  Function *emitHitPacket(Function *evalLane, Function *normal) {
     begin(name("hit_packet"), Type::getVoidTy(C), {ptr, T, ptr, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2), *leafOut = F->getArg(3);
+    Value *masks = packetMasks(rays);
     Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
-    Value *h = stackArray(hitTy, 1, "hit");
+    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
+    Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
+    Value *n = stackArray(T, 3, "n");
     loop(int32(width), [&](Value *i) {
       gatherRay(rays, i, o, d);
-      B.CreateCall(hit, {o, d, tmin, h});
-      B.CreateStore(B.CreateLoad(T, B.CreateStructGEP(hitTy, h, 0)), elem(out, T, i));
-      Value *n = B.CreateStructGEP(hitTy, h, 1);
+      Value *count = B.CreateCall(evalLane, {o, d, masks, i, spans});
+      Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tagSlot, entering});
+      Value *tag = B.CreateLoad(i32, tagSlot);
+      BasicBlock *hitBB = BasicBlock::Create(C, "hit", F), *miss = BasicBlock::Create(C, "miss", F);
+      BasicBlock *next = BasicBlock::Create(C, "lane.done", F);
+      B.CreateCondBr(B.CreateICmpSGE(tag, int32(0)), hitBB, miss);
+      B.SetInsertPoint(hitBB);
+      Value *leafId = B.CreateCall(normal, {o, d, t, tag, n});
+      B.CreateStore(t, elem(out, T, i));
       for (int j = 0; j < 3; ++j)
         B.CreateStore(load(n, j), elem(out, T, B.CreateAdd(i, int32((1 + j) * width))));
-      B.CreateStore(B.CreateLoad(i32, B.CreateStructGEP(hitTy, h, 2)), elem(leafOut, i32, i));
+      B.CreateStore(leafId, elem(leafOut, i32, i));
+      B.CreateBr(next);
+      B.SetInsertPoint(miss);
+      B.CreateStore(lit(INFINITY), elem(out, T, i));
+      for (int j = 0; j < 3; ++j)
+        B.CreateStore(lit(0), elem(out, T, B.CreateAdd(i, int32((1 + j) * width))));
+      B.CreateStore(int32(-1), elem(leafOut, i32, i));
+      B.CreateBr(next);
+      B.SetInsertPoint(next);
     });
     B.CreateRetVoid();
     return F;

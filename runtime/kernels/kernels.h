@@ -99,6 +99,9 @@ T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
 // have infinite sides), by IEEE-robust slabs (Williams et al.). A box the line
 // misses holds no part of the node's solid.
 template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3]);
+// The same with inv[k] = 1 / d[k] precomputed (one division per ray, not per box).
+template <class T>
+bool lineMissesBoxInv(const T o[3], const T d[3], const T inv[3], const T lo[3], const T hi[3]);
 
 } // namespace csgc::kernels
 

@@ -166,4 +166,32 @@ template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3],
   return !(m < inf) || tNear - tFar > 2 * gamma3 * m;
 }
 
+// lineMissesBox with the direction's reciprocals inv[k] = 1 / d[k] computed
+// once per ray (inf where d[k] = 0, decided by the origin as above). Each t
+// then carries three roundings instead of two, which the same 2 gamma(3)
+// slack covers; the answer is conservative like lineMissesBox's.
+template <class T>
+bool lineMissesBoxInv(const T o[3], const T d[3], const T inv[3], const T lo[3], const T hi[3]) {
+  const T inf = detail::inf<T>();
+  T tNear = -inf, tFar = inf;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0) {
+      if (o[k] < lo[k] || o[k] > hi[k])
+        return true;
+      continue;
+    }
+    T ta = (lo[k] - o[k]) * inv[k], tb = (hi[k] - o[k]) * inv[k];
+    bool pos = d[k] > 0;
+    T near = pos ? ta : tb, far = pos ? tb : ta;
+    tNear = detail::maxOf(tNear, near);
+    tFar = detail::minOf(tFar, far);
+  }
+  if (tNear <= tFar)
+    return false;
+  const T u = std::numeric_limits<T>::epsilon() / 2;
+  const T gamma3 = 3 * u / (1 - 3 * u);
+  T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
+  return !(m < inf) || tNear - tFar > 2 * gamma3 * m;
+}
+
 } // namespace csgc::kernels

@@ -237,7 +237,7 @@ TEST_CASE("robust: an interrupt while writing leaves neither a partial output no
     REQUIRE(status != -1);
     CHECK(WIFSIGNALED(status));
     CHECK(WTERMSIG(status) == SIGINT);
-    CHECK(filesIn(dir).empty());
+    CHECK(filesIn(dir) == std::vector<std::string>{});
   }
   SECTION("compile (object file and header)") {
     fs::path dir = scratch() / "interrupt-compile";
@@ -253,6 +253,6 @@ TEST_CASE("robust: an interrupt while writing leaves neither a partial output no
     REQUIRE(status != -1);
     CHECK(WIFSIGNALED(status));
     CHECK(WTERMSIG(status) == SIGINT);
-    CHECK(filesIn(dir).empty());
+    CHECK(filesIn(dir) == std::vector<std::string>{});
   }
 }
