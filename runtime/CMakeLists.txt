@@ -17,6 +17,8 @@ foreach(contract off fast)
   add_custom_command(OUTPUT ${bc}
     COMMAND ${CSGC_CLANGXX} -std=c++20 -O2 -g0 -emit-llvm -c -ffp-contract=${contract}
             -fno-math-errno -fno-exceptions -fno-rtti -fno-stack-protector
+            # scalar IR: the JIT vectorizes the scene code itself (packets)
+            -fno-slp-vectorize -fno-vectorize
             -I${PROJECT_SOURCE_DIR}
             -MD -MF ${bc}.d ${bitcode_source} -o ${bc}
     DEPENDS ${bitcode_source} ${kernel_headers}

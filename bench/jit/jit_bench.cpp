@@ -2,7 +2,8 @@
 //
 // Compile latency from source to callable functions (median of 15), and
 // rays per second of phi: JIT f64 vs interpreter f64, JIT packet f32 vs JIT
-// scalar f32. Rays start on a sphere around the scene and aim at its middle.
+// scalar f32 (best of 5 runs each). Rays start on a sphere around the scene
+// and aim at its middle.
 #include "compiler/interp/interp_backend.h"
 #include "compiler/jit/jit.h"
 #include "compiler/pipeline/pipeline.h"
@@ -80,14 +81,19 @@ int main(int argc, char **argv) {
       rays[6 * i + 3 + k] = -o[k] / len + 0.2 * g(rng);
     }
   }
+  // Best of 5 timed runs (a shared machine's noise only ever slows a run).
   auto rate = [&](auto &&body) {
     body(); // warm up: the JIT compiles each entry point on its first call
-    auto a = Clock::now();
-    double sum = body();
-    double s = seconds(a, Clock::now());
-    if (sum == 42.4242)
-      std::printf("!");
-    return count / s;
+    double best = 0;
+    for (int run = 0; run < 5; ++run) {
+      auto a = Clock::now();
+      double sum = body();
+      double s = seconds(a, Clock::now());
+      if (sum == 42.4242)
+        std::printf("!");
+      best = std::max(best, count / s);
+    }
+    return best;
   };
   auto scalar64 = [&](const csgc_scene &s) {
     return rate([&] {

@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <functional>
+#include <cfloat>
 #include <limits>
 
 namespace csgc::embedded {
@@ -42,7 +43,7 @@ struct Kernels {
   Function *halfSpaceNormal, *sphereNormal, *coneNormal, *cylinderNormal;
   Function *convexBegin, *convexAdd, *convexEnd;
   Function *unite, *intersect, *subtract;
-  Function *firstCrossing, *crossingList, *missesBoxInv;
+  Function *firstCrossing, *crossingList;
 };
 
 // Rounds a folded parameter to the engine's precision the way the
@@ -104,14 +105,15 @@ public:
     if (Error e = findKernels())
       return e;
     auto want = [&](int i) { return (opt.entries >> i) & 1u; };
-    Function *eval = emitEval(false);
-    Function *evalLane = want(3) || want(4) ? emitEval(true) : nullptr;
+    Function *eval = want(0) || want(1) || want(2) ? emitEval() : nullptr;
+    Function *evalLane = want(3) || want(4) ? emitEvalLane() : nullptr;
+    Function *prepare = evalLane ? emitPreparePacket() : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
-    Function *phi = want(0) || want(3) ? emitPhi(eval) : nullptr;
-    Function *hit = want(1) || want(4) ? emitHit(eval, normal) : nullptr;
+    Function *phi = want(0) ? emitPhi(eval) : nullptr;
+    Function *hit = want(1) ? emitHit(eval, normal) : nullptr;
     Function *crossings = want(2) ? emitCrossings(eval, normal) : nullptr;
-    Function *phiPacket = want(3) ? emitPhiPacket(evalLane) : nullptr;
-    Function *hitPacket = want(4) ? emitHitPacket(evalLane, normal) : nullptr;
+    Function *phiPacket = want(3) ? emitPhiPacket(prepare, evalLane) : nullptr;
+    Function *hitPacket = want(4) ? emitHitPacket(prepare, evalLane, normal) : nullptr;
     Function *entries[] = {phi, hit, crossings, phiPacket, hitPacket};
     if (opt.jitThunks) {
       // Only the thunks are looked up; the entries stay internal so that
@@ -143,14 +145,8 @@ private:
   Kernels k{};
   std::vector<int> capacity; // spans each node's output buffer holds
 
-  // The function being emitted and its ray: its direction's reciprocals for
-  // the box tests (scalar code), or the packet's box masks and this lane
-  // (packet code: bit `lane` of word `slot` says whether the lane's line
-  // meets the slot-th box tested, in the order node() tests them).
+  // The function being emitted.
   Function *F = nullptr;
-  Value *rayO = nullptr, *rayD = nullptr, *rayInv = nullptr;
-  Value *laneMasks = nullptr, *laneIndex = nullptr;
-  int nextSlot = 0;
   Value *scratchT0 = nullptr, *scratchT1 = nullptr;
 
   std::string name(const std::string &entry) const { return opt.prefix + "_" + entry + "_" + suffix; }
@@ -180,7 +176,6 @@ private:
         {"difference", &k.subtract},
         {"first_crossing", &k.firstCrossing},
         {"crossing_list", &k.crossingList},
-        {"misses_box_inv", &k.missesBoxInv},
     };
     for (auto &[base, slot] : all)
       if (Error e = get(base, *slot))
@@ -228,8 +223,8 @@ private:
     return out;
   }
 
-  // Emits `body(i)` for i in [0, count).
-  void loop(Value *count, const std::function<void(Value *)> &body) {
+  // Emits `body(i)` for i in [0, count); returns the loop's latch branch.
+  BranchInst *loop(Value *count, const std::function<void(Value *)> &body) {
     BasicBlock *pre = B.GetInsertBlock();
     BasicBlock *head = BasicBlock::Create(C, "loop", F);
     BasicBlock *exit = BasicBlock::Create(C, "loop.end", F);
@@ -240,11 +235,40 @@ private:
     body(i);
     Value *next = B.CreateAdd(i, int32(1));
     i->addIncoming(next, B.GetInsertBlock());
-    B.CreateCondBr(B.CreateICmpSLT(next, count), head, exit);
+    BranchInst *latch = B.CreateCondBr(B.CreateICmpSLT(next, count), head, exit);
     B.SetInsertPoint(exit);
+    return latch;
   }
 
-  // --- evaluation: the span list of the whole scene ---------------------------
+  // --- evaluation: leaves for all lanes, then each lane's booleans ----------
+  //
+  // The scalar entry points call eval(o, d, out), which walks the tree,
+  // tests a node's box where it reaches it (with the reciprocal direction
+  // computed once) and computes the leaves it reaches (lazily: an empty
+  // intersection stops early). The packet entry points work in two steps:
+  // 1. prepare_packet(): the packet's box tests, branch-free over the W
+  //    lanes (a subtree that no lane enters is skipped), and the span of every
+  //    convex leaf that a lane may reach, by a loop over the lanes that LLVM
+  //    vectorizes (the kernels inline into if-convertible code);
+  // 2. eval_lane(batch, lane, w, out), per lane: its span list, folding the
+  //    leaf spans through the span-list kernels in the interpreter's order;
+  //    its box tests are bit tests of step 1's masks.
+  // Both steps walk the tree in node()'s order (prepareNode() mirrors it),
+  // which numbers the tested boxes (slots) and the leaves.
+
+  // The arrays of a batch: masks[slot] (bit `lane`), and per leaf and lane
+  // (index leaf * w + lane) the leaf's span and its count (0 or 1).
+  struct Batch {
+    Value *masks = nullptr, *t0 = nullptr, *t1 = nullptr, *tag0 = nullptr, *tag1 = nullptr, *count = nullptr;
+  };
+  Batch batch;
+  Value *laneIndex = nullptr, *batchWidth = nullptr;
+  int nextSlot = 0, nextLeaf = 0;
+  // The scalar form, eval(o, d, out), tests boxes and computes leaves where
+  // node() reaches them instead (lazily: an empty intersection stops early).
+  bool scalarEval = false;
+  Value *rayO = nullptr, *rayD = nullptr;
+  Value *ray[3] = {}, *dir[3] = {}, *inv[3] = {};
 
   double boxLo(const ir::Box &box, int i) const {
     return f32 ? boundDown<float>(box.lo[i]) : boundDown<double>(box.lo[i]);
@@ -253,23 +277,19 @@ private:
     return f32 ? boundUp<float>(box.hi[i]) : boundUp<double>(box.hi[i]);
   }
 
-  Value *missesBox(const ir::Box &box) {
-    if (laneMasks) {
-      Value *word = B.CreateLoad(i32, elem(laneMasks, i32, nextSlot++));
-      Value *bit = B.CreateAnd(B.CreateLShr(word, laneIndex), int32(1));
-      return B.CreateICmpEQ(bit, int32(0));
-    }
-    Value *miss = B.CreateCall(k.missesBoxInv, {rayO, rayD, rayInv, lit(boxLo(box, 0)), lit(boxLo(box, 1)),
-                                                lit(boxLo(box, 2)), lit(boxHi(box, 0)), lit(boxHi(box, 1)),
-                                                lit(boxHi(box, 2))});
-    return B.CreateICmpNE(miss, int32(0));
-  }
-
   // Whether node() tests this node's box (given the box tested above it).
   bool testsBox(const ir::Node &n, const ir::Box *covered) const {
     if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
       return false;
     return !(allInfinite(n.bounds) || (covered && sameBox(*covered, n.bounds)));
+  }
+
+  Value *missesBox(const ir::Box &box) {
+    if (scalarEval)
+      return B.CreateNot(boxHitMask(box, ray, dir, inv));
+    Value *word = B.CreateLoad(i32, elem(batch.masks, i32, nextSlot++));
+    Value *bit = B.CreateAnd(B.CreateLShr(word, laneIndex), int32(1));
+    return B.CreateICmpEQ(bit, int32(0));
   }
 
   // Writes node `index`'s spans to dest and returns their count. `covered`
@@ -298,13 +318,24 @@ private:
 
   Value *nodeBody(const ir::Node &n, Value *dest, const ir::Box *covered) {
     switch (n.kind) {
-    case ir::NodeKind::Leaf: return leaf(S.leaves[n.leaf], dest);
+    case ir::NodeKind::Leaf:
+      return scalarEval ? leafSpan(S.leaves[n.leaf], rayO, rayD, dest) : leafFromBatch(dest);
     case ir::NodeKind::Union:
     case ir::NodeKind::Intersection:
     case ir::NodeKind::Difference: return boolean(n, dest, covered);
     case ir::NodeKind::Empty: break;
     }
     return int32(0);
+  }
+
+  // The next leaf's span for this lane, from the batch.
+  Value *leafFromBatch(Value *dest) {
+    Value *at = B.CreateAdd(B.CreateMul(int32(nextLeaf++), batchWidth), laneIndex);
+    B.CreateStore(B.CreateLoad(T, elem(batch.t0, T, at)), B.CreateStructGEP(spanTy, dest, 0));
+    B.CreateStore(B.CreateLoad(T, elem(batch.t1, T, at)), B.CreateStructGEP(spanTy, dest, 1));
+    B.CreateStore(B.CreateLoad(i32, elem(batch.tag0, i32, at)), B.CreateStructGEP(spanTy, dest, 2));
+    B.CreateStore(B.CreateLoad(i32, elem(batch.tag1, i32, at)), B.CreateStructGEP(spanTy, dest, 3));
+    return B.CreateLoad(i32, elem(batch.count, i32, at));
   }
 
   Value *interval(const ir::Part &p, Value *o, Value *d) {
@@ -325,12 +356,12 @@ private:
     return int32(0);
   }
 
-  // A convex leaf: the intersection of its parts' intervals, one span or none.
-  Value *leaf(const ir::Leaf &leaf, Value *dest) {
-    Value *o = rayO, *d = rayD;
+  // A convex leaf for the ray (o, d): the intersection of its parts'
+  // intervals, one span or none, into dest.
+  Value *leafSpan(const ir::Leaf &leaf, Value *o, Value *d, Value *dest) {
     if (leaf.mapped) { // into the leaf's frame; t stays the world's
-      o = mapVector(leaf.leafFromWorld, rayO, true, "o.leaf");
-      d = mapVector(leaf.leafFromWorld, rayD, false, "d.leaf");
+      o = mapVector(leaf.leafFromWorld, o, true, "o.leaf");
+      d = mapVector(leaf.leafFromWorld, d, false, "d.leaf");
     }
     B.CreateCall(k.convexBegin, {dest});
     BasicBlock *done = BasicBlock::Create(C, "leaf.done", F);
@@ -422,31 +453,213 @@ private:
   int rootCapacity() const { return S.root >= 0 ? capacity[S.root] : 1; }
 
   // int32 eval(const T o[3], const T d[3], Span *out): the scene's spans.
-  // The lane form, eval_lane(o, d, const int32 *masks, int32 lane, out),
-  // reads its box tests from the packet's masks (emitBoxMasks).
-  Function *emitEval(bool lane) {
-    if (lane)
-      begin(opt.prefix + "_eval_lane_" + suffix, i32, {ptr, ptr, ptr, i32, ptr}, true);
-    else
-      begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr}, true);
+  Function *emitEval() {
+    begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr}, true);
     rayO = F->getArg(0);
     rayD = F->getArg(1);
-    Value *out = F->getArg(lane ? 4 : 2);
-    laneMasks = lane ? F->getArg(2) : nullptr;
-    laneIndex = lane ? F->getArg(3) : nullptr;
-    nextSlot = 0;
-    rayInv = nullptr;
-    if (!lane) { // one division per axis, shared by every box test
-      rayInv = stackArray(T, 3, "inv");
-      for (int i = 0; i < 3; ++i)
-        store(B.CreateFDiv(lit(1), load(rayD, i)), rayInv, i);
+    for (int c = 0; c < 3; ++c) {
+      ray[c] = load(rayO, c);
+      dir[c] = load(rayD, c);
+      inv[c] = B.CreateFDiv(lit(1), dir[c]); // one division per axis for every box
     }
     scratchT0 = stackArray(T, 1, "t0");
     scratchT1 = stackArray(T, 1, "t1");
-    Value *count = S.root >= 0 ? node(S.root, out, nullptr) : int32(0);
+    scalarEval = true;
+    Value *count = S.root >= 0 ? node(S.root, F->getArg(2), nullptr) : int32(0);
+    scalarEval = false;
     B.CreateRet(count);
-    laneMasks = laneIndex = nullptr;
     return F;
+  }
+
+  // int32 eval_lane(masks, t0, t1, tag0, tag1, count, int32 lane, int32 w,
+  // Span *out): the lane's span list of the whole scene.
+  Function *emitEvalLane() {
+    begin(opt.prefix + "_eval_lane_" + suffix, i32, {ptr, ptr, ptr, ptr, ptr, ptr, i32, i32, ptr}, true);
+    batch = {F->getArg(0), F->getArg(1), F->getArg(2), F->getArg(3), F->getArg(4), F->getArg(5)};
+    laneIndex = F->getArg(6);
+    batchWidth = F->getArg(7);
+    nextSlot = nextLeaf = 0;
+    Value *count = S.root >= 0 ? node(S.root, F->getArg(8), nullptr) : int32(0);
+    B.CreateRet(count);
+    return F;
+  }
+
+  // --- step 1: box masks and leaf spans of a batch ---------------------------
+
+  int vw = 1; // lanes of the batch being prepared
+  Type *vecT() const { return vw == 1 ? T : static_cast<Type *>(FixedVectorType::get(T, vw)); }
+  Value *splat(double v) {
+    Constant *c = ConstantFP::get(T, v);
+    return vw == 1 ? c : ConstantVector::getSplat(ElementCount::getFixed(vw), c);
+  }
+  // select(a > b, a, b), the kernels' maxOf (no NaN reaches it).
+  Value *vmax(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOGT(a, b), a, b); }
+  Value *vmin(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOLT(a, b), a, b); }
+
+  // The lanes whose line meets the box: lineMissesBoxInv on w lanes,
+  // branch-free (a zero direction component is decided by the origin).
+  Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3]) {
+    const double inf = INFINITY;
+    Value *tNear = splat(-inf), *tFar = splat(inf);
+    Value *outside = nullptr;
+    for (int k = 0; k < 3; ++k) {
+      Value *lo = splat(boxLo(box, k)), *hi = splat(boxHi(box, k));
+      Value *zero = B.CreateFCmpOEQ(d[k], splat(0));
+      Value *out = B.CreateAnd(zero, B.CreateOr(B.CreateFCmpOLT(o[k], lo), B.CreateFCmpOGT(o[k], hi)));
+      outside = outside ? B.CreateOr(outside, out) : out;
+      Value *ta = B.CreateFMul(B.CreateFSub(lo, o[k]), inv[k]);
+      Value *tb = B.CreateFMul(B.CreateFSub(hi, o[k]), inv[k]);
+      Value *pos = B.CreateFCmpOGT(d[k], splat(0));
+      Value *near = B.CreateSelect(zero, splat(-inf), B.CreateSelect(pos, ta, tb));
+      Value *far = B.CreateSelect(zero, splat(inf), B.CreateSelect(pos, tb, ta));
+      tNear = vmax(tNear, near);
+      tFar = vmin(tFar, far);
+    }
+    // kernels::lineMissesBoxInv's slack, 2 gamma(3) in T.
+    const double slack = f32 ? double(2 * (3 * (FLT_EPSILON / 2) / (1 - 3 * (FLT_EPSILON / 2))))
+                             : 2 * (3 * (DBL_EPSILON / 2) / (1 - 3 * (DBL_EPSILON / 2)));
+    Value *m = vmax(B.CreateUnaryIntrinsic(Intrinsic::fabs, tNear), B.CreateUnaryIntrinsic(Intrinsic::fabs, tFar));
+    Value *finite = B.CreateFCmpOLT(m, splat(inf));
+    Value *close = B.CreateNot(B.CreateFCmpOGT(B.CreateFSub(tNear, tFar), B.CreateFMul(splat(slack), m)));
+    Value *meets = B.CreateOr(B.CreateFCmpOLE(tNear, tFar), B.CreateAnd(finite, close));
+    return B.CreateAnd(meets, B.CreateNot(outside));
+  }
+
+  Value *maskWord(Value *lanes) {
+    if (vw == 1)
+      return B.CreateZExt(lanes, i32);
+    return B.CreateZExt(B.CreateBitCast(lanes, IntegerType::get(C, vw)), i32);
+  }
+
+  // Emits `body(lane)` for every lane of the batch: straight-line for one
+  // lane, else a loop marked for vectorization.
+  void forLanes(const std::function<void(Value *)> &body) {
+    if (vw == 1) {
+      body(int32(0));
+      return;
+    }
+    BranchInst *latch = loop(int32(vw), body);
+    // Ask the vectorizer for the batch's width.
+    MDNode *enable = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.enable"),
+                                     ConstantAsMetadata::get(ConstantInt::getTrue(C))});
+    MDNode *widthMd = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.width"),
+                                      ConstantAsMetadata::get(ConstantInt::get(i32, vw))});
+    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd});
+    self->replaceOperandWith(0, self);
+    latch->setMetadata(LLVMContext::MD_loop, self);
+  }
+
+  // The span of leaf node n for every lane into the batch arrays.
+  void prepareLeaf(const ir::Leaf &leaf, Value *rayO, Value *rayD) {
+    const int slot = nextLeaf++;
+    Value *o = stackArray(T, 3, "o.lane"), *d = stackArray(T, 3, "d.lane");
+    Value *span = stackArray(spanTy, 1, "leaf.span");
+    forLanes([&](Value *lane) {
+      for (int c = 0; c < 3; ++c) {
+        store(B.CreateLoad(T, elem(rayO, T, B.CreateAdd(int32(c * vw), lane))), o, c);
+        store(B.CreateLoad(T, elem(rayD, T, B.CreateAdd(int32(c * vw), lane))), d, c);
+      }
+      Value *count = leafSpan(leaf, o, d, span);
+      Value *at = B.CreateAdd(int32(slot * vw), lane);
+      B.CreateStore(B.CreateLoad(T, B.CreateStructGEP(spanTy, span, 0)), elem(batch.t0, T, at));
+      B.CreateStore(B.CreateLoad(T, B.CreateStructGEP(spanTy, span, 1)), elem(batch.t1, T, at));
+      B.CreateStore(B.CreateLoad(i32, B.CreateStructGEP(spanTy, span, 2)), elem(batch.tag0, i32, at));
+      B.CreateStore(B.CreateLoad(i32, B.CreateStructGEP(spanTy, span, 3)), elem(batch.tag1, i32, at));
+      B.CreateStore(count, elem(batch.count, i32, at));
+    });
+  }
+
+  // node()'s walk for the whole batch: stores the lanes meeting each tested
+  // box and computes the leaves; a subtree no lane enters is skipped (no
+  // lane's eval_lane reads its words or leaves).
+  void prepareNode(int index, const ir::Box *covered, Value *parent, Value *rayO, Value *rayD,
+                   Value *const o[3], Value *const d[3], Value *const inv[3]) {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return;
+    const ir::Box *below = covered;
+    BasicBlock *join = nullptr;
+    if (testsBox(n, covered)) {
+      Value *lanes = boxHitMask(n.bounds, o, d, inv);
+      if (parent)
+        lanes = B.CreateAnd(lanes, parent);
+      Value *word = maskWord(lanes);
+      B.CreateStore(word, elem(batch.masks, i32, nextSlot++));
+      parent = lanes;
+      below = &n.bounds;
+      BasicBlock *inside = BasicBlock::Create(C, "batch.any", F);
+      join = BasicBlock::Create(C, "batch.join", F);
+      B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), join, inside);
+      B.SetInsertPoint(inside);
+    }
+    if (n.kind == ir::NodeKind::Leaf)
+      prepareLeaf(S.leaves[n.leaf], rayO, rayD);
+    for (int c : n.children)
+      prepareNode(c, below, parent, rayO, rayD, o, d, inv);
+    if (join) {
+      B.CreateBr(join);
+      B.SetInsertPoint(join);
+    }
+  }
+
+  void countBatch(int index, const ir::Box *covered, int &tests, int &leaves) const {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return;
+    bool tested = testsBox(n, covered);
+    tests += tested ? 1 : 0;
+    leaves += n.kind == ir::NodeKind::Leaf ? 1 : 0;
+    for (int c : n.children)
+      countBatch(c, tested ? &n.bounds : covered, tests, leaves);
+  }
+
+  // The batch arrays of w lanes, on the current function's stack.
+  void allocateBatch(int w) {
+    int tests = 0, leaves = 0;
+    if (S.root >= 0)
+      countBatch(S.root, nullptr, tests, leaves);
+    const int cells = std::max(1, leaves * w);
+    batch.masks = stackArray(i32, std::max(1, tests), "masks");
+    batch.t0 = stackArray(T, cells, "leaf.t0");
+    batch.t1 = stackArray(T, cells, "leaf.t1");
+    batch.tag0 = stackArray(i32, cells, "leaf.tag0");
+    batch.tag1 = stackArray(i32, cells, "leaf.tag1");
+    batch.count = stackArray(i32, cells, "leaf.count");
+  }
+
+  // void prepare_packet(const T *rays, masks, t0, t1, tag0, tag1, count):
+  // step 1 for a packet (SoA rays, W lanes) into the caller's batch arrays.
+  Function *emitPreparePacket() {
+    begin(opt.prefix + "_prepare_packet_" + suffix, Type::getVoidTy(C), {ptr, ptr, ptr, ptr, ptr, ptr, ptr}, true);
+    Value *rays = F->getArg(0);
+    batch = {F->getArg(1), F->getArg(2), F->getArg(3), F->getArg(4), F->getArg(5), F->getArg(6)};
+    vw = width;
+    scratchT0 = stackArray(T, 1, "t0");
+    scratchT1 = stackArray(T, 1, "t1");
+    Value *rayD = elem(rays, T, 3 * width);
+    Value *o[3], *d[3], *inv[3];
+    Align a(f32 ? 4 : 8); // the caller's arrays need only the alignment of T
+    for (int c = 0; c < 3; ++c) {
+      o[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, c * width), a);
+      d[c] = B.CreateAlignedLoad(vecT(), elem(rayD, T, c * width), a);
+      inv[c] = B.CreateFDiv(splat(1), d[c]); // one division per axis for every box
+    }
+    nextSlot = nextLeaf = 0;
+    if (S.root >= 0)
+      prepareNode(S.root, nullptr, nullptr, rays, rayD, o, d, inv);
+    vw = 1;
+    B.CreateRetVoid();
+    return F;
+  }
+
+  void preparePacketCall(Function *prepare, Value *rays) {
+    allocateBatch(width);
+    B.CreateCall(prepare, {rays, batch.masks, batch.t0, batch.t1, batch.tag0, batch.tag1, batch.count});
+  }
+
+  Value *evalLaneCall(Function *evalLane, Value *lane, int w, Value *spans) {
+    return B.CreateCall(evalLane, {batch.masks, batch.t0, batch.t1, batch.tag0, batch.tag1, batch.count, lane,
+                                   int32(w), spans});
   }
 
   // --- normals -------------------------------------------------------------
@@ -523,7 +736,7 @@ private:
 
   // --- entry points -----------------------------------------------------------
 
-  // Evaluates the scene for (o, d) into a root-sized stack array.
+  // Evaluates the scene for the scalar ray (o, d) into a root-sized stack array.
   std::pair<Value *, Value *> evalInto(Function *eval, Value *o, Value *d) {
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
     return {spans, B.CreateCall(eval, {o, d, spans})};
@@ -595,117 +808,14 @@ private:
     }
   }
 
-  // --- packets: box tests for all lanes at once, then the lanes' spans ------
-
-  VectorType *vecT() const { return FixedVectorType::get(T, width); }
-  Value *splat(double v) { return ConstantVector::getSplat(ElementCount::getFixed(width), ConstantFP::get(T, v)); }
-  // select(a > b, a, b), the kernels' maxOf (no NaN reaches it).
-  Value *vmax(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOGT(a, b), a, b); }
-  Value *vmin(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOLT(a, b), a, b); }
-
-  // The lanes whose line meets the box: lineMissesBoxInv on W lanes,
-  // branch-free (a zero direction component is decided by the origin).
-  Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3]) {
-    const double inf = INFINITY;
-    Value *tNear = splat(-inf), *tFar = splat(inf);
-    Value *outside = nullptr;
-    for (int k = 0; k < 3; ++k) {
-      Value *lo = splat(boxLo(box, k)), *hi = splat(boxHi(box, k));
-      Value *zero = B.CreateFCmpOEQ(d[k], splat(0));
-      Value *out = B.CreateAnd(zero, B.CreateOr(B.CreateFCmpOLT(o[k], lo), B.CreateFCmpOGT(o[k], hi)));
-      outside = outside ? B.CreateOr(outside, out) : out;
-      Value *ta = B.CreateFMul(B.CreateFSub(lo, o[k]), inv[k]);
-      Value *tb = B.CreateFMul(B.CreateFSub(hi, o[k]), inv[k]);
-      Value *pos = B.CreateFCmpOGT(d[k], splat(0));
-      Value *near = B.CreateSelect(zero, splat(-inf), B.CreateSelect(pos, ta, tb));
-      Value *far = B.CreateSelect(zero, splat(inf), B.CreateSelect(pos, tb, ta));
-      tNear = vmax(tNear, near);
-      tFar = vmin(tFar, far);
-    }
-    const double u = (f32 ? std::numeric_limits<float>::epsilon() : std::numeric_limits<double>::epsilon()) / 2;
-    const double slack = f32 ? double(2 * (3 * float(u) / (1 - 3 * float(u)))) : 2 * (3 * u / (1 - 3 * u));
-    Value *m = vmax(B.CreateUnaryIntrinsic(Intrinsic::fabs, tNear), B.CreateUnaryIntrinsic(Intrinsic::fabs, tFar));
-    Value *finite = B.CreateFCmpOLT(m, splat(inf));
-    Value *close = B.CreateNot(B.CreateFCmpOGT(B.CreateFSub(tNear, tFar), B.CreateFMul(splat(slack), m)));
-    Value *meets = B.CreateOr(B.CreateFCmpOLE(tNear, tFar), B.CreateAnd(finite, close));
-    return B.CreateAnd(meets, B.CreateNot(outside));
-  }
-
-  Value *maskWord(Value *lanes) {
-    return B.CreateZExt(B.CreateBitCast(lanes, IntegerType::get(C, width)), i32);
-  }
-
-  // Stores, in node()'s order, the lanes meeting each tested box; a subtree
-  // no lane enters is skipped (no lane's eval_lane reads its words).
-  void emitBoxMasks(int index, const ir::Box *covered, Value *parent, Value *masks, Value *const o[3],
-                    Value *const d[3], Value *const inv[3]) {
-    const ir::Node &n = S.nodes[index];
-    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
-      return;
-    const ir::Box *below = covered;
-    BasicBlock *join = nullptr;
-    if (testsBox(n, covered)) {
-      Value *lanes = boxHitMask(n.bounds, o, d, inv);
-      if (parent)
-        lanes = B.CreateAnd(lanes, parent);
-      B.CreateStore(maskWord(lanes), elem(masks, i32, nextSlot++));
-      parent = lanes;
-      below = &n.bounds;
-      if (n.kind != ir::NodeKind::Leaf) {
-        BasicBlock *inside = BasicBlock::Create(C, "mask.any", F);
-        join = BasicBlock::Create(C, "mask.join", F);
-        B.CreateCondBr(B.CreateICmpEQ(maskWord(lanes), int32(0)), join, inside);
-        B.SetInsertPoint(inside);
-      }
-    }
-    for (int c : n.children)
-      emitBoxMasks(c, below, parent, masks, o, d, inv);
-    if (join) {
-      B.CreateBr(join);
-      B.SetInsertPoint(join);
-    }
-  }
-
-  int countBoxTests(int index, const ir::Box *covered) const {
-    const ir::Node &n = S.nodes[index];
-    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
-      return 0;
-    bool tested = testsBox(n, covered);
-    int total = tested ? 1 : 0;
-    for (int c : n.children)
-      total += countBoxTests(c, tested ? &n.bounds : covered);
-    return total;
-  }
-
-  // The packet's rays as vectors and its box masks; returns the masks array.
-  Value *packetMasks(Value *rays) {
-    int tests = S.root >= 0 ? countBoxTests(S.root, nullptr) : 0;
-    Value *masks = stackArray(i32, std::max(1, tests), "masks");
-    if (tests == 0)
-      return masks;
-    Value *o[3], *d[3], *inv[3];
-    for (int c = 0; c < 3; ++c) {
-      // The caller's arrays need only the alignment of T.
-      Align a(f32 ? 4 : 8);
-      o[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, c * width), a);
-      d[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, (3 + c) * width), a);
-      inv[c] = B.CreateFDiv(splat(1), d[c]);
-    }
-    nextSlot = 0;
-    emitBoxMasks(S.root, nullptr, nullptr, masks, o, d, inv);
-    return masks;
-  }
-
-  Function *emitPhiPacket(Function *evalLane) {
+  Function *emitPhiPacket(Function *prepare, Function *evalLane) {
     begin(name("phi_packet"), Type::getVoidTy(C), {ptr, T, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2);
-    Value *masks = packetMasks(rays);
-    Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
+    preparePacketCall(prepare, rays);
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
     Value *tag = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
     loop(int32(width), [&](Value *i) {
-      gatherRay(rays, i, o, d);
-      Value *count = B.CreateCall(evalLane, {o, d, masks, i, spans});
+      Value *count = evalLaneCall(evalLane, i, width, spans);
       Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering});
       B.CreateStore(t, elem(out, T, i));
     });
@@ -713,23 +823,23 @@ private:
     return F;
   }
 
-  Function *emitHitPacket(Function *evalLane, Function *normal) {
+  Function *emitHitPacket(Function *prepare, Function *evalLane, Function *normal) {
     begin(name("hit_packet"), Type::getVoidTy(C), {ptr, T, ptr, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2), *leafOut = F->getArg(3);
-    Value *masks = packetMasks(rays);
+    preparePacketCall(prepare, rays);
     Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
     Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
     Value *n = stackArray(T, 3, "n");
     loop(int32(width), [&](Value *i) {
-      gatherRay(rays, i, o, d);
-      Value *count = B.CreateCall(evalLane, {o, d, masks, i, spans});
+      Value *count = evalLaneCall(evalLane, i, width, spans);
       Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tagSlot, entering});
       Value *tag = B.CreateLoad(i32, tagSlot);
       BasicBlock *hitBB = BasicBlock::Create(C, "hit", F), *miss = BasicBlock::Create(C, "miss", F);
       BasicBlock *next = BasicBlock::Create(C, "lane.done", F);
       B.CreateCondBr(B.CreateICmpSGE(tag, int32(0)), hitBB, miss);
       B.SetInsertPoint(hitBB);
+      gatherRay(rays, i, o, d);
       Value *leafId = B.CreateCall(normal, {o, d, t, tag, n});
       B.CreateStore(t, elem(out, T, i));
       for (int j = 0; j < 3; ++j)

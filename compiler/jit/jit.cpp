@@ -248,16 +248,21 @@ private:
     cg.jitThunks = true;
     cg.f32 = f32;
     cg.f64 = !f32;
-    // All entry points of one precision share a module: one compile per
-    // precision actually used (the fixed cost of a module, parsing the kernel
-    // bitcode and setting up code generation, dominates small scenes).
-    cg.entries = (1u << kEntryCount) - 1;
+    // The entry points come in two groups of one module each, per
+    // precision: the scalar ones (phi, hit, crossings: queries, the REPL) and
+    // the packet ones (the renderer). A caller pays for the group it uses;
+    // within a group the module's fixed cost (bitcode, code generation set-up)
+    // is paid once.
+    const unsigned group = e <= kCrossings ? 0x7u : 0x18u;
+    cg.entries = group;
     auto m = compileModule(*context, scene_, cg, target_, *tm_, opt_);
     if (!m)
       return m.takeError();
     if (Error err = jit_->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
       return std::move(err);
     for (int i = 0; i < kEntryCount; ++i) {
+      if (!((group >> i) & 1u))
+        continue;
       std::string symbol = std::string(kJitThunkPrefix) + "_" + kEntryNames[i] + (f32 ? "_f32" : "_f64");
       auto addr = jit_->lookup(symbol);
       if (!addr)
