@@ -176,27 +176,26 @@ bool makeCamera(const SceneView &view, const RenderOptions &opt, Camera &cam,
   return true;
 }
 
-void cameraRayAt(const Camera &cam, double x, double y, double out_o[3], double out_d[3]) {
-  double sx = 2 * x / cam.width - 1;
-  double sy = 1 - 2 * y / cam.height;
+CameraRays::CameraRays(const Camera &cam)
+    : scaleX_(2.0 / cam.width), scaleY_(2.0 / cam.height), ortho_(cam.ortho) {
+  double a, b;
   if (cam.ortho) {
-    double h = cam.orthoHeight, w = cam.orthoHeight * cam.width / cam.height;
-    double a = sx * (w / 2), b = sy * (h / 2);
-    for (int k = 0; k < 3; ++k) {
-      out_o[k] = cam.eye[k] + a * cam.right[k] + b * cam.up[k];
-      out_d[k] = cam.forward[k];
-    }
-    return;
+    a = cam.orthoHeight * cam.width / cam.height / 2;
+    b = cam.orthoHeight / 2;
+  } else {
+    a = cam.tanHalfFov * (double(cam.width) / cam.height);
+    b = cam.tanHalfFov;
   }
-  double aspect = double(cam.width) / cam.height;
-  double a = sx * cam.tanHalfFov * aspect, b = sy * cam.tanHalfFov;
-  Vec3 v;
-  for (int k = 0; k < 3; ++k) v[k] = cam.forward[k] + a * cam.right[k] + b * cam.up[k];
-  Vec3 d = normalize(v);
   for (int k = 0; k < 3; ++k) {
-    out_o[k] = cam.eye[k];
-    out_d[k] = d[k];
+    eye_[k] = cam.eye[k];
+    forward_[k] = cam.forward[k];
+    right_[k] = a * cam.right[k];
+    up_[k] = b * cam.up[k];
   }
+}
+
+void cameraRayAt(const Camera &cam, double x, double y, double out_o[3], double out_d[3]) {
+  CameraRays(cam).at(x, y, out_o, out_d);
 }
 
 void cameraRay(const Camera &cam, int i, int j, double out_o[3], double out_d[3]) {

@@ -13,6 +13,8 @@
 // along y) so the basis stays defined.
 #pragma once
 
+#include <cmath>
+
 #include "render/renderer.h"
 
 #include <string>
@@ -47,6 +49,40 @@ bool makeCamera(const SceneView &view, const RenderOptions &opt, Camera &cam,
 // The ray through the sample point (x, y) in pixel units: x in [0, W) from the
 // left, y in [0, H) from the top; the pixel centre of (i, j) is (i+0.5, j+0.5).
 void cameraRayAt(const Camera &cam, double x, double y, double out_o[3], double out_d[3]);
+
+// cameraRayAt with the camera's constants worked out once, for the
+// renderer's inner loop (a division and a square root per ray).
+class CameraRays {
+public:
+  explicit CameraRays(const Camera &cam);
+  void at(double x, double y, double out_o[3], double out_d[3]) const {
+    const double sx = x * scaleX_ - 1, sy = 1 - y * scaleY_;
+    if (ortho_) {
+      for (int k = 0; k < 3; ++k) {
+        out_o[k] = eye_[k] + sx * right_[k] + sy * up_[k];
+        out_d[k] = forward_[k];
+      }
+      return;
+    }
+    double v[3], len2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      v[k] = forward_[k] + sx * right_[k] + sy * up_[k];
+      len2 += v[k] * v[k];
+    }
+    const double inv = 1 / std::sqrt(len2);
+    for (int k = 0; k < 3; ++k) {
+      out_o[k] = eye_[k];
+      out_d[k] = v[k] * inv;
+    }
+  }
+
+private:
+  double scaleX_, scaleY_; // 2/W, 2/H
+  bool ortho_;
+  // right and up scaled by the view's half extents: tan(fov/2) (W/H) and
+  // tan(fov/2) (perspective), w/2 and h/2 (orthographic).
+  double eye_[3], forward_[3], right_[3], up_[3];
+};
 // The ray through the centre of pixel (i, j), exactly the documented model.
 void cameraRay(const Camera &cam, int i, int j, double out_o[3], double out_d[3]);
 // Where a world point lands, in the pixel units of cameraRayAt; false when it

@@ -24,6 +24,8 @@
 #include <fmt/format.h>
 #include <limits>
 #include <mutex>
+#include <optional>
+#include <vector>
 
 namespace csgc::render {
 
@@ -71,6 +73,8 @@ void samplePositions(int i, int j, int width, int spp, std::vector<double> &xy) 
   }
 }
 
+std::atomic<uint64_t> renderCount{0}; // numbers the renders, for TileScratch
+
 struct Job {
   const SceneView *view;
   const Camera *cam;
@@ -80,45 +84,85 @@ struct Job {
   double extent;
   Frame *out;
   std::atomic<uint64_t> cameraRays{0}, shadowRays{0};
+  // Linear albedo and alpha per leaf (colour() or the default material),
+  // converted from sRGB once; index leafCount is the default.
+  std::vector<Vec3> albedo;
+  std::vector<double> alpha;
+  uint64_t generation = ++renderCount;
+
+  void setMaterials(const SceneView &v, size_t leafCount) {
+    albedo.assign(leafCount + 1, defaultAlbedo());
+    alpha.assign(leafCount + 1, 1.0);
+    for (size_t leaf = 0; leaf < leafCount; ++leaf) {
+      if (leaf < v.leafColors.size() && leaf < v.leafHasColor.size() && v.leafHasColor[leaf]) {
+        const Rgba &c = v.leafColors[leaf];
+        alpha[leaf] = std::clamp(double(c.a), 0.0, 1.0);
+        albedo[leaf] = {srgbToLinear(c.r), srgbToLinear(c.g), srgbToLinear(c.b)};
+      }
+    }
+  }
+  size_t material(int32_t leaf) const {
+    return leaf >= 0 && size_t(leaf) + 1 < albedo.size() ? size_t(leaf) : albedo.size() - 1;
+  }
 };
 
-Vec3 albedoOf(const SceneView &view, int32_t leaf, double &alpha) {
-  alpha = 1;
-  if (leaf >= 0 && size_t(leaf) < view.leafColors.size() && size_t(leaf) < view.leafHasColor.size() &&
-      view.leafHasColor[leaf]) {
-    const Rgba &c = view.leafColors[leaf];
-    alpha = std::clamp(double(c.a), 0.0, 1.0);
-    return {srgbToLinear(c.r), srgbToLinear(c.g), srgbToLinear(c.b)};
+// One thread's buffers for its tiles, reused from tile to tile (no
+// allocation or clearing per tile once they have grown).
+template <class T> struct TileScratch {
+  std::vector<Ray> rays, shadow;
+  std::vector<double> sampleY, xy, shadowT, lit;
+  std::vector<Hit> hits;
+  std::vector<Vec3> normal;
+  std::vector<size_t> shadowOf;
+  std::optional<Tracer<T>> tracer;
+  uint64_t generation = 0;
+
+  // The tracer of this render (a new one per render: its table may differ).
+  Tracer<T> &tracerFor(const csgc_scene *s, uint64_t renderGeneration) {
+    if (!tracer || generation != renderGeneration) {
+      tracer.emplace(s);
+      generation = renderGeneration;
+    }
+    return *tracer;
   }
-  return defaultAlbedo();
-}
+};
+
 
 template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   const csgc_scene *scene = job.view->scene;
   const Camera &cam = *job.cam;
   const int spp = job.spp;
   const size_t pixels = size_t(x1 - x0) * size_t(y1 - y0);
-  std::vector<Ray> rays(pixels * spp);
-  std::vector<double> sampleY(rays.size()), xy;
+  static thread_local TileScratch<T> scratch;
+  TileScratch<T> &sc = scratch;
+  std::vector<Ray> &rays = sc.rays;
+  std::vector<double> &sampleY = sc.sampleY, &xy = sc.xy;
+  rays.resize(pixels * spp);
+  sampleY.resize(rays.size());
+  const CameraRays camRays(cam);
   size_t n = 0;
   for (int j = y0; j < y1; ++j)
     for (int i = x0; i < x1; ++i) {
       samplePositions(i, j, cam.width, spp, xy);
       for (int s = 0; s < spp; ++s, ++n) {
-        cameraRayAt(cam, xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
+        camRays.at(xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
         sampleY[n] = xy[2 * s + 1];
       }
     }
 
-  Tracer<T> tracer(scene);
-  std::vector<Hit> hits(n);
+  Tracer<T> &tracer = sc.tracerFor(scene, job.generation);
+  std::vector<Hit> &hits = sc.hits;
+  hits.resize(n);
   tracer.hit(rays.data(), n, T(0), hits.data());
 
   // Shadow rays from the lit side of every hit.
   const double machineEps = std::numeric_limits<T>::epsilon();
-  std::vector<Vec3> normal(n);
-  std::vector<Ray> shadow;
-  std::vector<size_t> shadowOf;
+  std::vector<Vec3> &normal = sc.normal;
+  std::vector<Ray> &shadow = sc.shadow;
+  std::vector<size_t> &shadowOf = sc.shadowOf;
+  normal.resize(n);
+  shadow.clear();
+  shadowOf.clear();
   for (size_t k = 0; k < n; ++k) {
     if (hits[k].leaf < 0) continue;
     Vec3 nrm{hits[k].n[0], hits[k].n[1], hits[k].n[2]};
@@ -139,9 +183,10 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
     shadow.push_back(r);
     shadowOf.push_back(k);
   }
-  std::vector<double> shadowT(shadow.size());
+  std::vector<double> &shadowT = sc.shadowT, &lit = sc.lit;
+  shadowT.resize(shadow.size());
   tracer.phi(shadow.data(), shadow.size(), T(0), shadowT.data());
-  std::vector<double> lit(n, 0.0);
+  lit.assign(n, 0.0);
   for (size_t s = 0; s < shadow.size(); ++s) lit[shadowOf[s]] = std::isinf(shadowT[s]) ? 1.0 : 0.0;
 
   // Shade and average the samples of each pixel.
@@ -155,10 +200,10 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
           sum = sum + bg;
           continue;
         }
-        double alpha;
-        Vec3 albedo = albedoOf(*job.view, hits[n].leaf, alpha);
+        size_t m = job.material(hits[n].leaf);
+        double alpha = job.alpha[m];
         Vec3 d{rays[n].d[0], rays[n].d[1], rays[n].d[2]};
-        Vec3 c = shadeSurface(job.light, albedo, normal[n], d, lit[n]);
+        Vec3 c = shadeSurface(job.light, job.albedo[m], normal[n], d, lit[n]);
         sum = sum + (alpha * c + (1 - alpha) * bg);
       }
       float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
@@ -241,6 +286,7 @@ bool renderFrame(const SceneView &view, const RenderOptions &opt, Frame &out, Re
   job.aovs = aovs;
   job.extent = std::isfinite(scene->extent) && scene->extent > 0 ? scene->extent : 1.0;
   job.out = &out;
+  job.setMaterials(view, size_t(std::max(0, scene->leaf_count)));
 
   std::optional<tbb::global_control> limit;
   if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, size_t(opt.threads));

@@ -33,7 +33,10 @@ Vec3 shadeSurface(const Lighting &light, const Vec3 &albedo, const Vec3 &n, cons
   double spec = 0;
   if (key > 0) {
     Vec3 h = normalize(light.key - d); // half vector between light and viewer
-    spec = kSpecular * lit * std::pow(std::max(0.0, dot(n, h)), kShininess);
+    double c = std::max(0.0, dot(n, h)); // c^kShininess, kShininess = 2^6, by squaring
+    static_assert(kShininess == 64);
+    for (int k = 0; k < 6; ++k) c *= c;
+    spec = kSpecular * lit * c;
   }
   return {albedo[0] * diffuse + spec, albedo[1] * diffuse + spec, albedo[2] * diffuse + spec};
 }
