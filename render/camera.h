@@ -83,6 +83,13 @@ private:
   // tan(fov/2) (perspective), w/2 and h/2 (orthographic).
   double eye_[3], forward_[3], right_[3], up_[3];
 };
+// Whether no ray through the pixel-unit rectangle [x0, x1] x [y0, y1] can
+// meet the box [lo, hi] (whose sides must be finite, else false): the box
+// lies outside one side plane of the rectangle's frustum, with a margin of
+// 1e-5 relative that covers the rays' rounding to float.
+bool rectangleMissesBox(const Camera &cam, double x0, double y0, double x1, double y1, const double lo[3],
+                        const double hi[3]);
+
 // The ray through the centre of pixel (i, j), exactly the documented model.
 void cameraRay(const Camera &cam, int i, int j, double out_o[3], double out_d[3]);
 // Where a world point lands, in the pixel units of cameraRayAt; false when it

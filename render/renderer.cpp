@@ -1,9 +1,10 @@
 // renderer.cpp: tiles of packets through the table, shaded in parallel.
 //
-// Per 16x16 tile: every sample's camera ray is traced in packets (shading
-// precision), the lit hits send shadow rays toward the key light in packets
-// (phi, any crossing means shadow: the light is directional), and the samples
-// are shaded and averaged. The AOVs take the pixel-centre rays once more
+// Per 16x16 tile: a tile whose frustum misses the scene's bounding box is
+// background (its rays answered by that test). In any other tile every
+// sample's camera ray is traced in packets (shading precision), the lit hits
+// send shadow rays toward the key light in packets (phi, any crossing means
+// shadow: the light is directional), and the samples are shaded and averaged. The AOVs take the pixel-centre rays once more
 // through the f64 hit packets, so the depth image holds float(t) of exactly
 // the ray `csgc query` answers for that pixel.
 #include "render/renderer.h"
@@ -83,7 +84,7 @@ struct Job {
   bool color, aovs;
   double extent;
   Frame *out;
-  std::atomic<uint64_t> cameraRays{0}, shadowRays{0};
+  std::atomic<uint64_t> cameraRays{0}, shadowRays{0}, culledRays{0};
   // Linear albedo and alpha per leaf (colour() or the default material),
   // converted from sRGB once; index leafCount is the default.
   std::vector<Vec3> albedo;
@@ -127,6 +128,26 @@ template <class T> struct TileScratch {
   }
 };
 
+
+// A tile whose frustum misses the scene's bounds shows only background: its
+// camera rays are answered by that test (counted as culled) and no shadow
+// ray starts there. The same sample positions as shadeTile's, so a culled
+// tile is the picture a traced one would be.
+void backgroundTile(Job &job, int x0, int y0, int x1, int y1) {
+  const Camera &cam = *job.cam;
+  std::vector<double> xy;
+  for (int j = y0; j < y1; ++j)
+    for (int i = x0; i < x1; ++i) {
+      samplePositions(i, j, cam.width, job.spp, xy);
+      Vec3 sum{0, 0, 0};
+      for (int s = 0; s < job.spp; ++s) sum = sum + background(xy[2 * s + 1], cam.height);
+      float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
+      for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / job.spp);
+    }
+  uint64_t n = uint64_t(x1 - x0) * uint64_t(y1 - y0) * uint64_t(job.spp);
+  job.cameraRays += n;
+  job.culledRays += n;
+}
 
 template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   const csgc_scene *scene = job.view->scene;
@@ -305,7 +326,9 @@ bool renderFrame(const SceneView &view, const RenderOptions &opt, Frame &out, Re
     for (int t = range.begin(); t != range.end(); ++t) {
       int x0 = (t % tilesX) * kTile, y0 = (t / tilesX) * kTile;
       int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
-      if (withColor) {
+      if (withColor && rectangleMissesBox(cam, x0, y0, x1, y1, scene->bounds_lo, scene->bounds_hi)) {
+        backgroundTile(job, x0, y0, x1, y1);
+      } else if (withColor) {
         if (useF32) shadeTile<float>(job, x0, y0, x1, y1);
         else shadeTile<double>(job, x0, y0, x1, y1);
       }
@@ -327,6 +350,7 @@ bool renderFrame(const SceneView &view, const RenderOptions &opt, Frame &out, Re
   if (stats) {
     stats->traceSeconds = elapsed;
     stats->cameraRays = job.cameraRays;
+    stats->culledRays = job.culledRays;
     stats->shadowRays = job.shadowRays;
     stats->width = cam.width;
     stats->height = cam.height;
@@ -345,6 +369,7 @@ std::string formatStats(const RenderStats &s) {
   text += fmt::format("threads: {}\n", s.threads);
   text += fmt::format("trace_seconds: {:.6f}\n", s.traceSeconds);
   text += fmt::format("camera_rays: {}\n", s.cameraRays);
+  text += fmt::format("camera_rays_culled: {}\n", s.culledRays);
   text += fmt::format("shadow_rays: {}\n", s.shadowRays);
   text += fmt::format("rays_total: {}\n", total);
   text += fmt::format("rays_per_second: {:.0f}\n", perSecond);

@@ -66,6 +66,7 @@ struct RenderStats {
   double traceSeconds = 0; // tracing and shading only: no parse, compile or image writing
   uint64_t cameraRays = 0; // shading samples plus the f64 centre rays of the AOVs
   uint64_t shadowRays = 0;
+  uint64_t culledRays = 0; // of the camera rays: those of tiles whose frustum misses the scene's box
   int width = 0, height = 0, spp = 0, threads = 0;
 };
 
