@@ -38,10 +38,13 @@ std::optional<ir::Scene> load(const std::string &path, std::string *error) {
 
 int main(int argc, char **argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: csgc_jit_bench FILE.csg [rays]\n");
+    std::fprintf(stderr, "usage: csgc_jit_bench FILE.csg [rays [opt-level]]\n");
     return 2;
   }
   const int count = argc > 2 ? std::atoi(argv[2]) : 1 << 20;
+  jit::JitOptions options;
+  if (argc > 3)
+    options.optLevel = std::atoi(argv[3]);
   std::string error;
   auto t0 = Clock::now();
   std::optional<ir::Scene> scene = load(argv[1], &error);
@@ -55,7 +58,7 @@ int main(int argc, char **argv) {
   for (int i = 0; i < 15; ++i) {
     auto a = Clock::now();
     std::optional<ir::Scene> again = load(argv[1], &error);
-    jit = jit::compileScene(*again, {}, &error);
+    jit = jit::compileScene(*again, options, &error);
     latency.push_back(seconds(a, Clock::now()));
     if (!jit) {
       std::fprintf(stderr, "csgc_jit_bench: %s\n", error.c_str());
@@ -65,8 +68,8 @@ int main(int argc, char **argv) {
   std::sort(latency.begin(), latency.end());
   std::printf("scene %s: %zu leaves, %zu nodes; front end %.2f ms\n", argv[1], scene->leaves.size(),
               scene->nodes.size(), 1e3 * seconds(t0, t1));
-  std::printf("compile latency source -> callable (jit, O3): median %.1f ms, min %.1f ms, max %.1f ms\n",
-              1e3 * latency[latency.size() / 2], 1e3 * latency.front(), 1e3 * latency.back());
+  std::printf("compile latency source -> callable (jit, O%d): median %.1f ms, min %.1f ms, max %.1f ms\n",
+              options.optLevel, 1e3 * latency[latency.size() / 2], 1e3 * latency.front(), 1e3 * latency.back());
 
   auto interp = makeInterpreterBackend(*scene);
   const csgc_scene &sj = jit->table(), &si = interp->table();
@@ -134,6 +137,13 @@ int main(int argc, char **argv) {
       return sum;
     });
   };
+  {
+    // The packet entry points compile on their first call (their own module).
+    std::vector<float> t(W);
+    auto a = Clock::now();
+    sj.phi_packet_f32(sj.self, soa.data(), 0, t.data());
+    std::printf("packet entry points (f32), compile on first call: %.1f ms\n", 1e3 * seconds(a, Clock::now()));
+  }
   double ji = scalar64(sj), ii = scalar64(si);
   std::printf("phi f64: jit %.2f Mrays/s, interpreter %.2f Mrays/s (x%.1f)\n", ji / 1e6, ii / 1e6, ji / ii);
   double js = scalar32(sj), jp = packet32(sj);

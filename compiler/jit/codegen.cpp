@@ -475,6 +475,7 @@ private:
   // Span *out): the lane's span list of the whole scene.
   Function *emitEvalLane() {
     begin(opt.prefix + "_eval_lane_" + suffix, i32, {ptr, ptr, ptr, ptr, ptr, ptr, i32, i32, ptr}, true);
+    F->addFnAttr(Attribute::AlwaysInline);
     batch = {F->getArg(0), F->getArg(1), F->getArg(2), F->getArg(3), F->getArg(4), F->getArg(5)};
     laneIndex = F->getArg(6);
     batchWidth = F->getArg(7);
