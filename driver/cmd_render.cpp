@@ -64,7 +64,12 @@ Command addRender(CLI::App &app) {
       return 1;
     EngineKind kind = EngineKind::Jit;
     parseEngine(a->engine, &kind);
-    auto backend = makeBackend(*c->scene, kind);
+    // The packet code of a leaf costs about 30 ms of compile (measured with
+    // tools/jit_table.sh); past 48 leaves the interpreter renders sooner.
+    BackendUse use;
+    use.maxJitLeaves = 48;
+    use.packetsAhead = opt.precision == render::Precision::F32 ? 32 : 64;
+    auto backend = makeBackend(*c->scene, kind, use);
     warmUpForRender(backend->table(), opt);
     render::SceneView view = sceneView(*c->scene, backend->table());
     if (!opt.quiet && opt.progress && stderrIsTerminal()) {

@@ -49,19 +49,19 @@ bool parseEngine(const std::string &name, EngineKind *out) {
 // The JIT unrolls every leaf, so its compile time grows with the leaf count
 // (a 221-leaf scene took about 100 s under load) while the interpreter's BVH
 // keeps large unions cheap per ray; past this many leaves it wins overall.
-constexpr size_t kJitMaxLeaves = 128;
-
-std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind) {
-  if (kind == EngineKind::Jit && scene.leaves.size() > kJitMaxLeaves) {
+std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, const BackendUse &use) {
+  if (kind == EngineKind::Jit && scene.leaves.size() > use.maxJitLeaves) {
     std::fprintf(stderr,
                  "csgc: note: %zu leaves is more than the JIT compiles quickly (%zu); using the "
                  "interpreter\n",
-                 scene.leaves.size(), kJitMaxLeaves);
+                 scene.leaves.size(), use.maxJitLeaves);
     kind = EngineKind::Interp;
   }
   if (kind == EngineKind::Jit) {
     std::string error;
-    auto jit = jit::compileScene(scene, jit::JitOptions{}, &error);
+    jit::JitOptions options;
+    options.packetsAhead = use.packetsAhead;
+    auto jit = jit::compileScene(scene, options, &error);
     if (jit)
       return jit;
     std::fprintf(stderr, "csgc: note: the JIT failed (%s); using the interpreter\n", error.c_str());

@@ -32,7 +32,15 @@ bool parseEngine(const std::string &name, EngineKind *out);
 // The backend for a scene: the JIT, or the interpreter. When the JIT cannot
 // serve this host or scene, falls back to the interpreter with a note on
 // stderr (that is always sound: both compute the same function).
-std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind);
+// Scenes with more leaves than `maxJitLeaves` use the interpreter (with a
+// note): their compile would cost more than the JIT saves. The renderer
+// passes its own limit (its packet code compiles slower) and has its packet
+// entry points compiled ahead (jit::JitOptions::packetsAhead).
+struct BackendUse {
+  size_t maxJitLeaves = 128;
+  int packetsAhead = 0;
+};
+std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, const BackendUse &use = {});
 
 bool stderrIsTerminal();
 

@@ -31,6 +31,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <thread>
 
 namespace csgc::embedded {
 extern const unsigned char kCsgcHeaderText[];
@@ -199,23 +200,34 @@ enum Entry { kPhi, kHit, kCrossings, kPhiPacket, kHitPacket, kEntryCount };
 class JitBackend final : public Backend {
 public:
   JitBackend(const ir::Scene &scene, const JitOptions &opt, TargetChoice target)
-      : scene_(scene), opt_(opt), target_(std::move(target)) {}
+      : scene_(scene), opt_(opt), target_(std::move(target)), jtmb_(Triple(target_.triple)) {}
+
+  ~JitBackend() override {
+    if (ahead_.joinable())
+      ahead_.join();
+  }
 
   Error start() {
-    orc::JITTargetMachineBuilder jtmb{Triple(target_.triple)};
-    jtmb.setCPU(target_.cpu);
-    jtmb.addFeatures(target_.features);
-    jtmb.setOptions(targetOptions(opt_));
-    jtmb.setCodeGenOptLevel(codegenLevel(opt_.optLevel));
-    auto tm = jtmb.createTargetMachine();
-    if (!tm)
-      return tm.takeError();
-    tm_ = std::move(*tm);
-    auto jit = orc::LLJITBuilder().setJITTargetMachineBuilder(std::move(jtmb)).create();
+    jtmb_.setCPU(target_.cpu);
+    jtmb_.addFeatures(target_.features);
+    jtmb_.setOptions(targetOptions(opt_));
+    jtmb_.setCodeGenOptLevel(codegenLevel(opt_.optLevel));
+    auto jit = orc::LLJITBuilder()
+                   .setJITTargetMachineBuilder(jtmb_)
+                   .setSupportConcurrentCompilation(true)
+                   .create();
     if (!jit)
       return jit.takeError();
     jit_ = std::move(*jit);
     fillTable();
+    if (opt_.packetsAhead == 32 || opt_.packetsAhead == 64) {
+      const bool f32 = opt_.packetsAhead == 32;
+      ahead_ = std::thread([this, f32] {
+        auto compiled = compile(kPhiPacket, f32);
+        if (!compiled) // the first call falls back to the interpreter
+          consumeError(compiled.takeError());
+      });
+    }
     // Compile the cheapest entry now, so LLVM failures surface here as an
     // error the caller can report (and fall back on), not at the first ray.
     return compile(kPhi, false).takeError();
@@ -240,9 +252,14 @@ public:
 
 private:
   Expected<void *> compile(Entry e, bool f32) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    const bool packets = e > kCrossings;
+    std::lock_guard<std::mutex> lock(mutex_[f32][packets]);
     if (void *fn = slots_[f32][e].load(std::memory_order_acquire))
       return fn;
+    // A target machine per compile: groups may compile on two threads.
+    auto tm = jtmb_.createTargetMachine();
+    if (!tm)
+      return tm.takeError();
     auto context = std::make_unique<LLVMContext>();
     CodegenOptions cg = codegenOptions(target_, opt_, "csgc_scene");
     cg.jitThunks = true;
@@ -253,9 +270,9 @@ private:
     // the packet ones (the renderer). A caller pays for the group it uses;
     // within a group the module's fixed cost (bitcode, code generation set-up)
     // is paid once.
-    const unsigned group = e <= kCrossings ? 0x7u : 0x18u;
+    const unsigned group = packets ? 0x18u : 0x7u;
     cg.entries = group;
-    auto m = compileModule(*context, scene_, cg, target_, *tm_, opt_);
+    auto m = compileModule(*context, scene_, cg, target_, **tm, opt_);
     if (!m)
       return m.takeError();
     if (Error err = jit_->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
@@ -323,10 +340,11 @@ private:
   ir::Scene scene_;
   JitOptions opt_;
   TargetChoice target_;
-  std::unique_ptr<TargetMachine> tm_;
+  orc::JITTargetMachineBuilder jtmb_;
   std::unique_ptr<orc::LLJIT> jit_;
   csgc_scene table_{};
-  std::mutex mutex_;
+  std::mutex mutex_[2][2]; // per precision and group (scalar, packets)
+  std::thread ahead_;      // JitOptions::packetsAhead
   mutable std::atomic<void *> slots_[2][kEntryCount] = {};
   mutable std::once_flag interpOnce_;
   mutable std::unique_ptr<Backend> interp_;

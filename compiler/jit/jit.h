@@ -21,6 +21,10 @@ struct JitOptions {
   std::string cpu = "native"; // an LLVM CPU name, or "native" (the host's, with its features)
   std::string triple;         // empty: the host's (the JIT accepts only the host's)
   int optLevel = 3;           // 0..3
+  // 32 or 64: also compile that precision's packet entry points from the
+  // start, on a background thread, while the scalar f64 ones compile (the
+  // renderer uses both); 0: every group compiles on its first call.
+  int packetsAhead = 0;
 };
 
 // Compiles the scene; nullptr and *error on failure (host not supported, a

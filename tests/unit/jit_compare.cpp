@@ -158,57 +158,93 @@ TEST_CASE("jit: FMA mode and lower optimization levels agree within the toleranc
   }
 }
 
-TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
-  const ir::Scene scene = jitTestScenes()[2];
-  std::string error;
-  auto jit = jit::compileScene(scene, {}, &error);
-  REQUIRE(jit);
-  const csgc_scene &s = jit->table();
-  jit::PacketWidths w = jit::packetWidths({}, &error);
-  CHECK(s.packet_width_f64 == w.f64);
-  CHECK(s.packet_width_f32 == w.f32);
-  std::vector<TestRay> rays = randomRays(s.packet_width_f32, 17);
+namespace {
+
+// Packets (box masks and vectorized leaves, then per-lane booleans) must give
+// exactly the scalar entry points' answers, lane by lane.
+int checkPacketsAgainstScalar(const csgc_scene &s, uint64_t seed, int packets) {
   const int W = s.packet_width_f64, V = s.packet_width_f32;
+  std::vector<TestRay> rays = randomRays(V * packets, seed);
   std::vector<double> rd(6 * W), outd(4 * W), td(W);
   std::vector<float> rf(6 * V), outf(4 * V), tf(V);
   std::vector<int32_t> leafd(W), leaff(V);
-  for (int l = 0; l < V; ++l)
-    for (int k = 0; k < 3; ++k) {
-      if (l < W) {
-        rd[k * W + l] = rays[l].o[k];
-        rd[(3 + k) * W + l] = rays[l].d[k];
-      }
-      rf[k * V + l] = static_cast<float>(rays[l].o[k]);
-      rf[(3 + k) * V + l] = static_cast<float>(rays[l].d[k]);
-    }
-  s.phi_packet_f64(s.self, rd.data(), 0, td.data());
-  s.hit_packet_f64(s.self, rd.data(), 0, outd.data(), leafd.data());
-  s.phi_packet_f32(s.self, rf.data(), 0, tf.data());
-  s.hit_packet_f32(s.self, rf.data(), 0, outf.data(), leaff.data());
   int hits = 0;
-  for (int l = 0; l < V; ++l) {
-    INFO("lane " << l);
-    if (l < W) {
-      double o[3] = {rd[l], rd[W + l], rd[2 * W + l]}, d[3] = {rd[3 * W + l], rd[4 * W + l], rd[5 * W + l]};
-      csgc_hit_f64 h{};
-      s.hit_f64(s.self, o, d, 0, &h);
-      CHECK(td[l] == s.phi_f64(s.self, o, d, 0));
-      CHECK(outd[l] == h.t);
-      CHECK(leafd[l] == h.leaf);
+  for (int p = 0; p < packets; ++p) {
+    for (int l = 0; l < V; ++l)
+      for (int k = 0; k < 3; ++k) {
+        const TestRay &r = rays[p * V + l];
+        if (l < W) {
+          rd[k * W + l] = r.o[k];
+          rd[(3 + k) * W + l] = r.d[k];
+        }
+        rf[k * V + l] = static_cast<float>(r.o[k]);
+        rf[(3 + k) * V + l] = static_cast<float>(r.d[k]);
+      }
+    s.phi_packet_f64(s.self, rd.data(), 0, td.data());
+    s.hit_packet_f64(s.self, rd.data(), 0, outd.data(), leafd.data());
+    s.phi_packet_f32(s.self, rf.data(), 0, tf.data());
+    s.hit_packet_f32(s.self, rf.data(), 0, outf.data(), leaff.data());
+    for (int l = 0; l < V; ++l) {
+      INFO("packet " << p << " lane " << l);
+      if (l < W) {
+        double o[3] = {rd[l], rd[W + l], rd[2 * W + l]}, d[3] = {rd[3 * W + l], rd[4 * W + l], rd[5 * W + l]};
+        csgc_hit_f64 h{};
+        s.hit_f64(s.self, o, d, 0, &h);
+        CHECK(td[l] == s.phi_f64(s.self, o, d, 0));
+        CHECK(outd[l] == h.t);
+        CHECK(leafd[l] == h.leaf);
+        for (int k = 0; k < 3; ++k)
+          CHECK(outd[(1 + k) * W + l] == h.normal[k]);
+        hits += h.leaf >= 0;
+      }
+      float o[3] = {rf[l], rf[V + l], rf[2 * V + l]}, d[3] = {rf[3 * V + l], rf[4 * V + l], rf[5 * V + l]};
+      csgc_hit_f32 h{};
+      s.hit_f32(s.self, o, d, 0, &h);
+      CHECK(tf[l] == s.phi_f32(s.self, o, d, 0));
+      CHECK(outf[l] == h.t);
+      CHECK(leaff[l] == h.leaf);
       for (int k = 0; k < 3; ++k)
-        CHECK(outd[(1 + k) * W + l] == h.normal[k]);
-      hits += h.leaf >= 0;
+        CHECK(outf[(1 + k) * V + l] == h.normal[k]);
     }
-    float o[3] = {rf[l], rf[V + l], rf[2 * V + l]}, d[3] = {rf[3 * V + l], rf[4 * V + l], rf[5 * V + l]};
-    csgc_hit_f32 h{};
-    s.hit_f32(s.self, o, d, 0, &h);
-    CHECK(tf[l] == s.phi_f32(s.self, o, d, 0));
-    CHECK(outf[l] == h.t);
-    CHECK(leaff[l] == h.leaf);
-    for (int k = 0; k < 3; ++k)
-      CHECK(outf[(1 + k) * V + l] == h.normal[k]);
+  }
+  return hits;
+}
+
+} // namespace
+
+TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
+  std::string error;
+  jit::PacketWidths w = jit::packetWidths({}, &error);
+  const std::vector<ir::Scene> scenes = jitTestScenes();
+  int hits = 0;
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    INFO("scene " << i);
+    auto jit = jit::compileScene(scenes[i], {}, &error);
+    REQUIRE(jit);
+    const csgc_scene &s = jit->table();
+    CHECK(s.packet_width_f64 == w.f64);
+    CHECK(s.packet_width_f32 == w.f32);
+    hits += checkPacketsAgainstScalar(s, 17 + i, 8);
   }
   CHECK(hits > 0);
+}
+
+TEST_CASE("jit: packet entry points compiled ahead on a background thread", "[jit]") {
+  const ir::Scene scene = jitTestScenes()[2];
+  for (int ahead : {32, 64}) {
+    INFO("packetsAhead " << ahead);
+    jit::JitOptions opt;
+    opt.packetsAhead = ahead;
+    std::string error;
+    auto jit = jit::compileScene(scene, opt, &error);
+    REQUIRE(jit);
+    CHECK(checkPacketsAgainstScalar(jit->table(), 5, 4) > 0);
+  }
+  // Destroyed while the background compile may still run: joins, no crash.
+  jit::JitOptions opt;
+  opt.packetsAhead = 32;
+  std::string error;
+  CHECK(jit::compileScene(scene, opt, &error) != nullptr);
 }
 
 TEST_CASE("jit: crossings respect a small capacity and report the full count", "[jit]") {
