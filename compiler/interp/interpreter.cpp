@@ -226,7 +226,8 @@ bool Interpreter<T>::leafSpan(const LeafT &leaf, const T o[3], const T d[3], Spa
 template <class T>
 int32_t Interpreter<T>::evaluate(const T o[3], const T d[3], Span<T> *buf, int32_t *counts,
                                  bool firstOnly, T tmin) const {
-  const Line line{o, d, buf, counts, firstOnly, tmin};
+  const T inv[3] = {T(1) / d[0], T(1) / d[1], T(1) / d[2]};
+  const Line line{o, d, inv, buf, counts, firstOnly, tmin};
   for (int k = ownedBegin_[0]; k < ownedBegin_[1]; ++k)
     evalNode(owned_[k], line);
   return root_ < 0 ? 0 : counts[root_];
@@ -263,7 +264,7 @@ template <class T> void Interpreter<T>::evalNode(int i, const Line &line) const 
   const NodeT &node = nodes_[i];
   Span<T> *out = buf + node.offset;
   counts[i] = 0;
-  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.lo, node.hi))
+  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBoxInv(o, d, line.inv, node.lo, node.hi))
     return;
   const Span<T> *res = nullptr;
   int32_t n = 0;
@@ -340,7 +341,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
 
   T tNear, tFar;
   if (kernels::lineBoxInterval(line.o, line.d, bvh_[nodes_[i].bvhRoot].lo, bvh_[nodes_[i].bvhRoot].hi,
-                               tNear, tFar))
+                               tNear, tFar, line.inv))
     bs.stack.push_back({nodes_[i].bvhRoot, tNear});
   // The first crossing moves later when a child extends the span that holds
   // tmin, so a box put aside is not dropped: it is looked at again once the
@@ -368,8 +369,8 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     const BvhNodeT &bn = bvh_[b];
     if (bn.count == 0) {
       T n0, f0, n1, f1;
-      bool h0 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.left].lo, bvh_[bn.left].hi, n0, f0);
-      bool h1 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.right].lo, bvh_[bn.right].hi, n1, f1);
+      bool h0 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.left].lo, bvh_[bn.left].hi, n0, f0, line.inv);
+      bool h1 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.right].lo, bvh_[bn.right].hi, n1, f1, line.inv);
       // Push the farther first so the nearer is visited next.
       if (h0 && h1 && n0 <= n1) {
         bs.stack.push_back({bn.right, n1});

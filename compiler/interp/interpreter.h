@@ -69,6 +69,7 @@ private:
   };
   struct Line {
     const T *o, *d;
+    const T *inv; // 1 / d per axis, for the box tests
     kernels::Span<T> *buf;
     int32_t *counts;
     bool firstOnly; // only the root's first crossing >= tmin is wanted

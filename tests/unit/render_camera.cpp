@@ -218,3 +218,49 @@ TEST_CASE("render stats: stable key-value lines", "[render]") {
   std::string bar = formatProgress(0.25, 1.0, 8);
   CHECK(bar == "\r[==      ]  25% eta 3.0s");
 }
+
+TEST_CASE("render camera: a tile's frustum misses only boxes no ray of it meets", "[render]") {
+  MockScene m;
+  m.build();
+  for (bool ortho : {false, true}) {
+    INFO("ortho " << ortho);
+    RenderOptions opt;
+    opt.width = 64;
+    opt.height = 48;
+    opt.eye = Vec3{0, -10, 0};
+    opt.lookAt = Vec3{0, 0, 0};
+    if (ortho) opt.orthoHeight = 4;
+    Camera cam = cameraFor(viewOf(m), opt);
+    const double lo[3] = {-0.5, -0.5, -0.5}, hi[3] = {0.5, 0.5, 0.5};
+    // The box at the centre: the central tile sees it, a corner tile does not.
+    CHECK_FALSE(rectangleMissesBox(cam, 24, 16, 40, 32, lo, hi));
+    CHECK(rectangleMissesBox(cam, 0, 0, 16, 16, lo, hi));
+    // Brute force over each tile: culled means no sample ray meets the box.
+    for (int ty = 0; ty < 48; ty += 16)
+      for (int tx = 0; tx < 64; tx += 16) {
+        if (!rectangleMissesBox(cam, tx, ty, tx + 16, ty + 16, lo, hi)) continue;
+        for (double y = ty; y <= ty + 16; y += 0.5)
+          for (double x = tx; x <= tx + 16; x += 0.5) {
+            double o[3], d[3];
+            cameraRayAt(cam, x, y, o, d);
+            double t0 = -1e300, t1 = 1e300;
+            for (int k = 0; k < 3; ++k) {
+              if (d[k] == 0) {
+                if (o[k] < lo[k] || o[k] > hi[k]) t0 = 1, t1 = 0;
+                continue;
+              }
+              double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+              t0 = std::max(t0, std::min(a, b));
+              t1 = std::min(t1, std::max(a, b));
+            }
+            CHECK_FALSE((t0 <= t1 && t1 >= 0));
+          }
+      }
+    // Behind the eye: culled everywhere in perspective.
+    const double blo[3] = {-0.5, -20.5, -0.5}, bhi[3] = {0.5, -19.5, 0.5};
+    if (!ortho) CHECK(rectangleMissesBox(cam, 0, 0, 64, 48, blo, bhi));
+    // An unbounded box is never culled.
+    const double ulo[3] = {-INFINITY, 5, 5}, uhi[3] = {INFINITY, 6, 6};
+    CHECK_FALSE(rectangleMissesBox(cam, 0, 0, 16, 16, ulo, uhi));
+  }
+}
