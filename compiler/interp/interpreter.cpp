@@ -264,7 +264,7 @@ template <class T> void Interpreter<T>::evalNode(int i, const Line &line) const 
   const NodeT &node = nodes_[i];
   Span<T> *out = buf + node.offset;
   counts[i] = 0;
-  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBoxInv(o, d, line.inv, node.lo, node.hi))
+  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.lo, node.hi, line.inv))
     return;
   const Span<T> *res = nullptr;
   int32_t n = 0;

@@ -497,7 +497,7 @@ private:
   Value *vmax(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOGT(a, b), a, b); }
   Value *vmin(Value *a, Value *b) { return B.CreateSelect(B.CreateFCmpOLT(a, b), a, b); }
 
-  // The lanes whose line meets the box: lineMissesBoxInv on w lanes,
+  // The lanes whose line meets the box: kernels::lineMissesBox (with inv) on w lanes,
   // branch-free (a zero direction component is decided by the origin).
   Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3]) {
     const double inf = INFINITY;
@@ -508,15 +508,19 @@ private:
       Value *zero = B.CreateFCmpOEQ(d[k], splat(0));
       Value *out = B.CreateAnd(zero, B.CreateOr(B.CreateFCmpOLT(o[k], lo), B.CreateFCmpOGT(o[k], hi)));
       outside = outside ? B.CreateOr(outside, out) : out;
-      Value *ta = B.CreateFMul(B.CreateFSub(lo, o[k]), inv[k]);
-      Value *tb = B.CreateFMul(B.CreateFSub(hi, o[k]), inv[k]);
+      // kernels' slabEnd: 0 * inf (origin on the plane, subnormal d) is 0.
+      auto slabEnd = [&](Value *plane) {
+        Value *t = B.CreateFMul(B.CreateFSub(plane, o[k]), inv[k]);
+        return B.CreateSelect(B.CreateFCmpUNO(t, t), splat(0), t);
+      };
+      Value *ta = slabEnd(lo), *tb = slabEnd(hi);
       Value *pos = B.CreateFCmpOGT(d[k], splat(0));
       Value *near = B.CreateSelect(zero, splat(-inf), B.CreateSelect(pos, ta, tb));
       Value *far = B.CreateSelect(zero, splat(inf), B.CreateSelect(pos, tb, ta));
       tNear = vmax(tNear, near);
       tFar = vmin(tFar, far);
     }
-    // kernels::lineMissesBoxInv's slack, 2 gamma(3) in T.
+    // kernels::lineMissesBox's slack, 2 gamma(3) in T.
     const double slack = f32 ? double(2 * (3 * (FLT_EPSILON / 2) / (1 - 3 * (FLT_EPSILON / 2))))
                              : 2 * (3 * (DBL_EPSILON / 2) / (1 - 3 * (DBL_EPSILON / 2)));
     Value *m = vmax(B.CreateUnaryIntrinsic(Intrinsic::fabs, tNear), B.CreateUnaryIntrinsic(Intrinsic::fabs, tFar));

@@ -6,6 +6,7 @@
 #include "compiler/jit/jit.h"
 
 #include "compiler/jit/codegen.h"
+#include "compiler/jit/llvm_support.h"
 #include "compiler/interp/interp_backend.h"
 
 #include <llvm/ADT/StringMap.h>
@@ -16,7 +17,6 @@
 #include <llvm/IR/Module.h>
 #include <llvm/MC/MCSubtargetInfo.h>
 #include <llvm/MC/TargetRegistry.h>
-#include <llvm/Passes/PassBuilder.h>
 #include <llvm/Support/FileSystem.h>
 #include <llvm/Support/TargetSelect.h>
 #include <llvm/Support/raw_ostream.h>
@@ -113,21 +113,7 @@ Expected<TargetChoice> chooseTarget(const JitOptions &opt, bool forJit) {
   return t;
 }
 
-TargetOptions targetOptions(const JitOptions &opt) {
-  TargetOptions to;
-  // Strict: never fuse a*b+c unless the FMA mode asked for it (NUMERICS.md).
-  to.AllowFPOpFusion = opt.fma ? FPOpFusion::Fast : FPOpFusion::Strict;
-  return to;
-}
-
-CodeGenOptLevel codegenLevel(int level) {
-  switch (level) {
-  case 0: return CodeGenOptLevel::None;
-  case 1: return CodeGenOptLevel::Less;
-  case 2: return CodeGenOptLevel::Default;
-  default: return CodeGenOptLevel::Aggressive;
-  }
-}
+TargetOptions targetOptions(const JitOptions &opt) { return jit::targetOptions(opt.fma); }
 
 Expected<std::unique_ptr<TargetMachine>> makeTargetMachine(const TargetChoice &t, const JitOptions &opt) {
   std::unique_ptr<TargetMachine> tm(t.target->createTargetMachine(
@@ -136,27 +122,6 @@ Expected<std::unique_ptr<TargetMachine>> makeTargetMachine(const TargetChoice &t
   if (!tm)
     return failure(fmt::format("cannot create a target machine for '{}'", t.triple));
   return tm;
-}
-
-void optimize(Module &m, TargetMachine &tm, int level) {
-  LoopAnalysisManager lam;
-  FunctionAnalysisManager fam;
-  CGSCCAnalysisManager cgam;
-  ModuleAnalysisManager mam;
-  PassBuilder pb(&tm);
-  pb.registerModuleAnalyses(mam);
-  pb.registerCGSCCAnalyses(cgam);
-  pb.registerFunctionAnalyses(fam);
-  pb.registerLoopAnalyses(lam);
-  pb.crossRegisterProxies(lam, fam, cgam, mam);
-  ModulePassManager mpm;
-  switch (level) {
-  case 0: mpm = pb.buildO0DefaultPipeline(OptimizationLevel::O0); break;
-  case 1: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O1); break;
-  case 2: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O2); break;
-  default: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O3); break;
-  }
-  mpm.run(m, mam);
 }
 
 // The scene's module for target t, optimized.
@@ -176,7 +141,7 @@ Expected<std::unique_ptr<Module>> compileModule(LLVMContext &context, const ir::
     if (!features.empty())
       f.addFnAttr("target-features", features);
   }
-  optimize(**m, tm, opt.optLevel);
+  optimizeModule(**m, tm, opt.optLevel);
   return m;
 }
 

@@ -4,6 +4,7 @@
 // (compiler/interp/sdf.cpp), so with FMA off the JIT's answers equal the
 // evaluator's bit for bit; tests hold them to that.
 #include "compiler/jit/sdf.h"
+#include "compiler/jit/llvm_support.h"
 
 #include "compiler/interp/sdf.h"
 #include "runtime/kernels/kernels.h"
@@ -16,7 +17,6 @@
 #include <llvm/IR/LLVMContext.h>
 #include <llvm/IR/Module.h>
 #include <llvm/IR/Verifier.h>
-#include <llvm/Passes/PassBuilder.h>
 #include <llvm/Support/TargetSelect.h>
 #include <llvm/Support/raw_ostream.h>
 #include <llvm/Target/TargetMachine.h>
@@ -173,26 +173,6 @@ std::unique_ptr<Module> buildSdfModule(LLVMContext &context, const ir::Scene &sc
   return m;
 }
 
-void optimize(Module &m, TargetMachine &tm, int level) {
-  LoopAnalysisManager lam;
-  FunctionAnalysisManager fam;
-  CGSCCAnalysisManager cgam;
-  ModuleAnalysisManager mam;
-  PassBuilder pb(&tm);
-  pb.registerModuleAnalyses(mam);
-  pb.registerCGSCCAnalyses(cgam);
-  pb.registerFunctionAnalyses(fam);
-  pb.registerLoopAnalyses(lam);
-  pb.crossRegisterProxies(lam, fam, cgam, mam);
-  OptimizationLevel ol = level <= 0   ? OptimizationLevel::O0
-                         : level == 1 ? OptimizationLevel::O1
-                         : level == 2 ? OptimizationLevel::O2
-                                      : OptimizationLevel::O3;
-  ModulePassManager mpm =
-      level <= 0 ? pb.buildO0DefaultPipeline(ol) : pb.buildPerModuleDefaultPipeline(ol);
-  mpm.run(m, mam);
-}
-
 Expected<orc::JITTargetMachineBuilder> targetBuilder(const JitOptions &opt) {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -208,13 +188,8 @@ Expected<orc::JITTargetMachineBuilder> targetBuilder(const JitOptions &opt) {
     jtmb->setCPU(opt.cpu);
     jtmb->getFeatures() = SubtargetFeatures();
   }
-  TargetOptions to;
-  to.AllowFPOpFusion = opt.fma ? FPOpFusion::Fast : FPOpFusion::Strict;
-  jtmb->setOptions(to);
-  jtmb->setCodeGenOptLevel(opt.optLevel <= 0   ? CodeGenOptLevel::None
-                           : opt.optLevel == 1 ? CodeGenOptLevel::Less
-                           : opt.optLevel == 2 ? CodeGenOptLevel::Default
-                                               : CodeGenOptLevel::Aggressive);
+  jtmb->setOptions(targetOptions(opt.fma));
+  jtmb->setCodeGenOptLevel(codegenLevel(opt.optLevel));
   return std::move(*jtmb);
 }
 
@@ -239,7 +214,7 @@ Expected<std::unique_ptr<Module>> optimizedModule(LLVMContext &context, const ir
   raw_string_ostream vs(verifyText);
   if (verifyModule(*m, &vs))
     return failure("internal compiler error: invalid sdf module: " + vs.str());
-  optimize(*m, **tm, opt.optLevel);
+  optimizeModule(*m, **tm, opt.optLevel);
   return std::move(m);
 }
 

@@ -108,18 +108,6 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
                                               T *ts, int32_t *tags, int32_t *entering) {      \
     return crossingList<T>(static_cast<const Span<T> *>(s), n, tmin, extent, ts, tags,        \
                            entering);                                                         \
-  }                                                                                           \
-  extern "C" int32_t csgc_k_misses_box_##S(const T *o, const T *d, T lox, T loy, T loz,       \
-                                           T hix, T hiy, T hiz) {                             \
-    const T lo[3] = {lox, loy, loz};                                                          \
-    const T hi[3] = {hix, hiy, hiz};                                                          \
-    return lineMissesBox<T>(o, d, lo, hi) ? 1 : 0;                                            \
-  }                                                                                           \
-  extern "C" int32_t csgc_k_misses_box_inv_##S(const T *o, const T *d, const T *inv, T lox,   \
-                                               T loy, T loz, T hix, T hiy, T hiz) {           \
-    const T lo[3] = {lox, loy, loz};                                                          \
-    const T hi[3] = {hix, hiy, hiz};                                                          \
-    return lineMissesBoxInv<T>(o, d, inv, lo, hi) ? 1 : 0;                                    \
   }
 
 CSGC_KERNELS(double, f64)

@@ -16,7 +16,7 @@ namespace csgc::kernels {
 // false when the line o + t d misses [lo, hi]; else the line is in the box
 // only for t in [tNear, tFar] (a zero direction component is decided by the
 // origin, so 0 * inf never arises and tNear/tFar may be -inf/+inf).
-// With inv: inv[k] = 1 / d[k] computed once per ray (as lineMissesBoxInv),
+// With inv: inv[k] = 1 / d[k] computed once per ray (as lineMissesBox's),
 // the slab ends are products instead of quotients (three roundings each,
 // still inside the 2 gamma(3) widening); without it, quotients.
 template <class T>
@@ -31,8 +31,8 @@ bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T
         return false;
       continue;
     }
-    T ta = inv ? (lo[k] - o[k]) * inv[k] : (lo[k] - o[k]) / d[k];
-    T tb = inv ? (hi[k] - o[k]) * inv[k] : (hi[k] - o[k]) / d[k];
+    T ta = inv ? detail::slabEnd(lo[k] - o[k], inv[k]) : (lo[k] - o[k]) / d[k];
+    T tb = inv ? detail::slabEnd(hi[k] - o[k], inv[k]) : (hi[k] - o[k]) / d[k];
     bool pos = d[k] > 0;
     T near = pos ? ta : tb, far = pos ? tb : ta;
     tNear = near > tNear ? near : tNear;

@@ -98,10 +98,11 @@ T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
 // Whether the whole line o + t d (t in R) misses the box [lo, hi] (which may
 // have infinite sides), by IEEE-robust slabs (Williams et al.). A box the line
 // misses holds no part of the node's solid.
-template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3]);
-// The same with inv[k] = 1 / d[k] precomputed (one division per ray, not per box).
+// With inv (inv[k] = 1 / d[k], computed once per ray) the slab ends are
+// products, not quotients: three roundings each instead of two, which the
+// same 2 gamma(3) slack covers.
 template <class T>
-bool lineMissesBoxInv(const T o[3], const T d[3], const T inv[3], const T lo[3], const T hi[3]);
+bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv = nullptr);
 
 } // namespace csgc::kernels
 

@@ -25,6 +25,13 @@ template <class T> inline bool gapClosed(T a, T b, T extent) {
   return m < inf<T>() && b - a <= tolerance(m, extent);
 }
 
+// (plane - o) / d as (plane - o) * (1 / d): a subnormal d has an infinite
+// reciprocal, and 0 * inf (the origin on the plane) is the quotient's 0.
+template <class T> inline T slabEnd(T offset, T inv) {
+  T t = offset * inv;
+  return t == t ? t : T(0);
+}
+
 // Ends taken from a subtracted child face the other way.
 inline int32_t flipTag(int32_t tag) { return tag < 0 ? tag : (tag ^ 1); }
 
@@ -142,7 +149,8 @@ T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
 // subnormal component's reciprocal overflows and an origin on the slab plane
 // would then give 0 * inf = NaN. The final test allows pbrt's 2 gamma(3) of
 // relative slack, so rounding never culls a box the line really meets.
-template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3]) {
+template <class T>
+bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv) {
   const T inf = detail::inf<T>();
   T tNear = -inf, tFar = inf;
   for (int k = 0; k < 3; ++k) {
@@ -151,7 +159,8 @@ template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3],
         return true;
       continue;
     }
-    T ta = (lo[k] - o[k]) / d[k], tb = (hi[k] - o[k]) / d[k];
+    T ta = inv ? detail::slabEnd(lo[k] - o[k], inv[k]) : (lo[k] - o[k]) / d[k];
+    T tb = inv ? detail::slabEnd(hi[k] - o[k], inv[k]) : (hi[k] - o[k]) / d[k];
     bool pos = d[k] > 0;
     T near = pos ? ta : tb, far = pos ? tb : ta;
     tNear = detail::maxOf(tNear, near);
@@ -163,34 +172,6 @@ template <class T> bool lineMissesBox(const T o[3], const T d[3], const T lo[3],
   const T gamma3 = 3 * u / (1 - 3 * u);
   T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
   // An infinite end here means an empty or unreachable slab: a true miss.
-  return !(m < inf) || tNear - tFar > 2 * gamma3 * m;
-}
-
-// lineMissesBox with the direction's reciprocals inv[k] = 1 / d[k] computed
-// once per ray (inf where d[k] = 0, decided by the origin as above). Each t
-// then carries three roundings instead of two, which the same 2 gamma(3)
-// slack covers; the answer is conservative like lineMissesBox's.
-template <class T>
-bool lineMissesBoxInv(const T o[3], const T d[3], const T inv[3], const T lo[3], const T hi[3]) {
-  const T inf = detail::inf<T>();
-  T tNear = -inf, tFar = inf;
-  for (int k = 0; k < 3; ++k) {
-    if (d[k] == 0) {
-      if (o[k] < lo[k] || o[k] > hi[k])
-        return true;
-      continue;
-    }
-    T ta = (lo[k] - o[k]) * inv[k], tb = (hi[k] - o[k]) * inv[k];
-    bool pos = d[k] > 0;
-    T near = pos ? ta : tb, far = pos ? tb : ta;
-    tNear = detail::maxOf(tNear, near);
-    tFar = detail::minOf(tFar, far);
-  }
-  if (tNear <= tFar)
-    return false;
-  const T u = std::numeric_limits<T>::epsilon() / 2;
-  const T gamma3 = 3 * u / (1 - 3 * u);
-  T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
   return !(m < inf) || tNear - tFar > 2 * gamma3 * m;
 }
 

@@ -1,6 +1,7 @@
 // interp_kernels.cpp: the shared kernels on their own, in all three
 // precisions: span algebra and its regularization (both sides of the
 // tolerance), first crossings, the box cull and the half-space edge cases.
+#include "runtime/kernels/bvh.h"
 #include "runtime/kernels/kernels.h"
 
 #include <catch2/catch.hpp>
@@ -207,6 +208,34 @@ TEMPLATE_TEST_CASE("kernels: line against box", "[kernels]", float, double, long
   CHECK_FALSE(lineMissesBox(oc, dc, lo, hi));
   const T od[3] = {0, 2.01, 0.5};
   CHECK(lineMissesBox(od, dc, lo, hi));
+
+  // With the reciprocals precomputed: the same answers in every case above.
+  auto withInv = [](const T *oo, const T *dd, const T *l, const T *h) {
+    const T inv[3] = {T(1) / dd[0], T(1) / dd[1], T(1) / dd[2]};
+    return lineMissesBox(oo, dd, l, h, inv);
+  };
+  CHECK_FALSE(withInv(o, dx, lo, hi));
+  CHECK_FALSE(withInv(o, dxm, lo, hi));
+  CHECK_FALSE(withInv(o, dback, lo, hi));
+  CHECK(withInv(above, dx, lo, hi));
+  CHECK(withInv(above, dxm, lo, hi));
+  CHECK_FALSE(withInv(onPlane, dx, lo, hi));
+  CHECK_FALSE(withInv(onPlane, dxm, lo, hi));
+  CHECK_FALSE(withInv(onPlane, dt, lo, hi)); // 1 / -tiny = -inf, and 0 * -inf must not be NaN
+  CHECK_FALSE(withInv(o, dz, ilo, ihi));
+  CHECK(withInv(o, dz, elo, ehi));
+  CHECK(withInv(o, dx, elo, ehi));
+  CHECK_FALSE(withInv(oc, dc, lo, hi));
+  CHECK(withInv(od, dc, lo, hi));
+  // The BVH's interval agrees, with and without reciprocals.
+  T n0, f0, n1, f1;
+  const T inv[3] = {T(1) / dt[0], T(1) / dt[1], T(1) / dt[2]};
+  CHECK(lineBoxInterval(onPlane, dt, lo, hi, n0, f0));
+  CHECK(lineBoxInterval(onPlane, dt, lo, hi, n1, f1, inv));
+  CHECK(n0 <= T(1));
+  CHECK(n1 <= T(1));
+  CHECK(f0 >= T(2));
+  CHECK(f1 >= T(2));
 }
 
 TEMPLATE_TEST_CASE("kernels: half-space edge cases", "[kernels]", float, double, long double) {

@@ -267,3 +267,47 @@ TEST_CASE("jit: crossings respect a small capacity and report the full count", "
   CHECK(all[0].entering == 1);
   CHECK(all[1].entering == 0);
 }
+
+TEST_CASE("jit: a subnormal direction component on a box's plane still meets the box", "[jit]") {
+  // 1 / d overflows to inf and (plane - o) is 0: the box tests read 0 * inf
+  // as the quotient's 0 (kernels::detail::slabEnd); a NaN there would make
+  // the answer depend on how each comparison treats it.
+  SceneBuilder b;
+  b.box({0, 0, 0}, {1, 1, 1});
+  const ir::Scene scene = b.finish(-1, "unit cube");
+  std::string error;
+  auto jit = jit::compileScene(scene, {}, &error);
+  REQUIRE(jit);
+  auto interp = makeInterpreterBackend(scene);
+  const csgc_scene &s = jit->table(), &r = interp->table();
+  // On the plane z = 1, going down by a subnormal step: inside for x in [0, 1].
+  // (z is the last axis the box tests fold, where a NaN would survive.)
+  const double o[3] = {-1, 0.5, 1}, d[3] = {1, 0, -std::numeric_limits<double>::denorm_min()};
+  const double want = r.phi_f64(r.self, o, d, 0);
+  REQUIRE(want == 1);
+  CHECK(s.phi_f64(s.self, o, d, 0) == want);
+  const float of[3] = {-1, 0.5f, 1}, df[3] = {1, 0, -std::numeric_limits<float>::denorm_min()};
+  const float wantF = r.phi_f32(r.self, of, df, 0);
+  REQUIRE(wantF == 1);
+  CHECK(s.phi_f32(s.self, of, df, 0) == wantF);
+  // Every lane of a packet holds the same ray.
+  const int W = s.packet_width_f64, V = s.packet_width_f32;
+  std::vector<double> rd(6 * W), td(W);
+  std::vector<float> rf(6 * V), tf(V);
+  for (int k = 0; k < 3; ++k) {
+    for (int l = 0; l < W; ++l) {
+      rd[k * W + l] = o[k];
+      rd[(3 + k) * W + l] = d[k];
+    }
+    for (int l = 0; l < V; ++l) {
+      rf[k * V + l] = of[k];
+      rf[(3 + k) * V + l] = df[k];
+    }
+  }
+  s.phi_packet_f64(s.self, rd.data(), 0, td.data());
+  s.phi_packet_f32(s.self, rf.data(), 0, tf.data());
+  for (int l = 0; l < W; ++l)
+    CHECK(td[l] == want);
+  for (int l = 0; l < V; ++l)
+    CHECK(tf[l] == wantF);
+}

@@ -1,0 +1,46 @@
+// llvm_support.cpp: see llvm_support.h.
+#include "compiler/jit/llvm_support.h"
+
+#include <llvm/Passes/PassBuilder.h>
+
+namespace csgc::jit {
+
+using namespace llvm;
+
+TargetOptions targetOptions(bool fma) {
+  TargetOptions to;
+  to.AllowFPOpFusion = fma ? FPOpFusion::Fast : FPOpFusion::Strict;
+  return to;
+}
+
+CodeGenOptLevel codegenLevel(int level) {
+  switch (level) {
+  case 0: return CodeGenOptLevel::None;
+  case 1: return CodeGenOptLevel::Less;
+  case 2: return CodeGenOptLevel::Default;
+  default: return CodeGenOptLevel::Aggressive;
+  }
+}
+
+void optimizeModule(Module &m, TargetMachine &tm, int level) {
+  LoopAnalysisManager lam;
+  FunctionAnalysisManager fam;
+  CGSCCAnalysisManager cgam;
+  ModuleAnalysisManager mam;
+  PassBuilder pb(&tm);
+  pb.registerModuleAnalyses(mam);
+  pb.registerCGSCCAnalyses(cgam);
+  pb.registerFunctionAnalyses(fam);
+  pb.registerLoopAnalyses(lam);
+  pb.crossRegisterProxies(lam, fam, cgam, mam);
+  ModulePassManager mpm;
+  switch (level) {
+  case 0: mpm = pb.buildO0DefaultPipeline(OptimizationLevel::O0); break;
+  case 1: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O1); break;
+  case 2: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O2); break;
+  default: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O3); break;
+  }
+  mpm.run(m, mam);
+}
+
+} // namespace csgc::jit

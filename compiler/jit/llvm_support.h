@@ -1,0 +1,25 @@
+// llvm_support.h: the LLVM settings every JIT path shares (internal to
+// compiler/jit: it includes LLVM headers, so nothing outside includes it).
+//
+// One place for the numerics policy of NUMERICS.md as LLVM sees it (FMA
+// contraction only when asked for), the optimization-level mapping, and the
+// new pass manager's pipeline set-up.
+#pragma once
+
+#include <llvm/IR/Module.h>
+#include <llvm/Support/CodeGen.h>
+#include <llvm/Target/TargetMachine.h>
+#include <llvm/Target/TargetOptions.h>
+
+namespace csgc::jit {
+
+// Strict: never fuse a*b+c unless the FMA mode asked for it.
+llvm::TargetOptions targetOptions(bool fma);
+
+// 0..3 as LLVM's code generation levels (None, Less, Default, Aggressive).
+llvm::CodeGenOptLevel codegenLevel(int level);
+
+// Runs the default module pipeline of level 0..3 (O0 .. O3) for the target.
+void optimizeModule(llvm::Module &m, llvm::TargetMachine &tm, int level);
+
+} // namespace csgc::jit
