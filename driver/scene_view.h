@@ -5,6 +5,7 @@
 #include "compiler/ir/scene_ir.h"
 #include "render/renderer.h"
 
+#include <cmath>
 #include <vector>
 
 namespace csgc::driver {
@@ -40,6 +41,34 @@ inline render::SceneView sceneView(const ir::Scene &scene, const csgc_scene &tab
   for (int i = 0; i < 3; ++i) {
     view.boundsLo[i] = double(finite.lo[i]);
     view.boundsHi[i] = double(finite.hi[i]);
+  }
+  // Tile culling: the children of a root union when they are few and all
+  // bounded (the gaps between objects then show background without
+  // tracing), else the root's box; rounded outwards to double.
+  auto outward = [](const ir::Box &b) {
+    render::SceneView::Box out;
+    for (int k = 0; k < 3; ++k) {
+      double lo = double(b.lo[k]), hi = double(b.hi[k]);
+      if (ir::Real(lo) > b.lo[k]) lo = std::nextafter(lo, -INFINITY);
+      if (ir::Real(hi) < b.hi[k]) hi = std::nextafter(hi, INFINITY);
+      out.lo[k] = lo;
+      out.hi[k] = hi;
+    }
+    return out;
+  };
+  constexpr size_t kMaxCullBoxes = 16;
+  if (scene.root >= 0 && scene.nodes[scene.root].bounds.bounded()) {
+    const ir::Node &root = scene.nodes[scene.root];
+    bool split = root.kind == ir::NodeKind::Union && root.children.size() <= kMaxCullBoxes;
+    for (int c : root.children)
+      split = split && (scene.nodes[c].bounds.empty() || scene.nodes[c].bounds.bounded());
+    if (split) {
+      for (int c : root.children)
+        if (!scene.nodes[c].bounds.empty())
+          view.cullBoxes.push_back(outward(scene.nodes[c].bounds));
+    } else {
+      view.cullBoxes.push_back(outward(root.bounds));
+    }
   }
   return view;
 }

@@ -198,17 +198,12 @@ void cameraRayAt(const Camera &cam, double x, double y, double out_o[3], double 
   CameraRays(cam).at(x, y, out_o, out_d);
 }
 
-bool rectangleMissesBox(const Camera &cam, double x0, double y0, double x1, double y1, const double lo[3],
-                        const double hi[3]) {
-  for (int k = 0; k < 3; ++k)
-    if (!std::isfinite(lo[k]) || !std::isfinite(hi[k]) || lo[k] > hi[k]) return false;
+TileFrustum::TileFrustum(const Camera &cam, double x0, double y0, double x1, double y1) {
   const CameraRays rays(cam);
   const double xs[4] = {x0, x1, x1, x0}, ys[4] = {y0, y0, y1, y1};
   Vec3 o[4], d[4], oc, dc;
   for (int c = 0; c < 4; ++c) rays.at(xs[c], ys[c], o[c].data(), d[c].data());
   rays.at((x0 + x1) / 2, (y0 + y1) / 2, oc.data(), dc.data());
-  Vec3 corners[8];
-  for (int c = 0; c < 8; ++c) corners[c] = {c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]};
   for (int side = 0; side < 4; ++side) {
     const int next = (side + 1) % 4;
     // The side plane holds both edge rays: through the eye and spanned by
@@ -216,21 +211,35 @@ bool rectangleMissesBox(const Camera &cam, double x0, double y0, double x1, doub
     // the common direction (orthographic); its normal points inwards.
     Vec3 n = cam.ortho ? cross(o[next] - o[side], d[side]) : cross(d[side], d[next]);
     Vec3 inward = cam.ortho ? oc - o[side] : dc;
-    double nn = std::sqrt(dot(n, n));
-    if (!(nn > 0)) return false;
+    double len = std::sqrt(dot(n, n));
+    if (!(len > 0) || !std::isfinite(len)) continue;
     if (dot(n, inward) < 0) n = -1.0 * n;
+    origin_[side] = o[side];
+    normal_[side] = n;
+    length_[side] = len;
+  }
+}
+
+bool TileFrustum::misses(const double lo[3], const double hi[3]) const {
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(lo[k]) || !std::isfinite(hi[k]) || lo[k] > hi[k]) return false;
+  for (int side = 0; side < 4; ++side) {
+    if (length_[side] == 0) continue;
     bool allOutside = true;
-    for (const Vec3 &p : corners) {
-      Vec3 rel = p - o[side];
-      double margin = 1e-5 * nn * (std::sqrt(dot(rel, rel)) + 1e-300);
-      if (!(dot(n, rel) < -margin)) {
-        allOutside = false;
-        break;
-      }
+    for (int c = 0; c < 8 && allOutside; ++c) {
+      Vec3 p{c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]};
+      Vec3 rel = p - origin_[side];
+      double margin = 1e-5 * length_[side] * (std::sqrt(dot(rel, rel)) + 1e-300);
+      allOutside = dot(normal_[side], rel) < -margin;
     }
     if (allOutside) return true;
   }
   return false;
+}
+
+bool rectangleMissesBox(const Camera &cam, double x0, double y0, double x1, double y1, const double lo[3],
+                        const double hi[3]) {
+  return TileFrustum(cam, x0, y0, x1, y1).misses(lo, hi);
 }
 
 void cameraRay(const Camera &cam, int i, int j, double out_o[3], double out_d[3]) {

@@ -83,10 +83,21 @@ private:
   // tan(fov/2) (perspective), w/2 and h/2 (orthographic).
   double eye_[3], forward_[3], right_[3], up_[3];
 };
-// Whether no ray through the pixel-unit rectangle [x0, x1] x [y0, y1] can
-// meet the box [lo, hi] (whose sides must be finite, else false): the box
-// lies outside one side plane of the rectangle's frustum, with a margin of
-// 1e-5 relative that covers the rays' rounding to float.
+// The frustum of the rays through the pixel-unit rectangle [x0, x1] x
+// [y0, y1]: misses(lo, hi) says no such ray can meet the box [lo, hi] (whose
+// sides must be finite, else false): the box lies outside one side plane,
+// with a margin of 1e-5 relative that covers the rays' rounding to float.
+class TileFrustum {
+public:
+  TileFrustum(const Camera &cam, double x0, double y0, double x1, double y1);
+  bool misses(const double lo[3], const double hi[3]) const;
+
+private:
+  Vec3 origin_[4], normal_[4]; // a point and the inward normal of each side plane
+  double length_[4] = {0, 0, 0, 0}; // |normal|; 0: a degenerate side (never culls)
+};
+
+// TileFrustum(cam, x0, y0, x1, y1).misses(lo, hi).
 bool rectangleMissesBox(const Camera &cam, double x0, double y0, double x1, double y1, const double lo[3],
                         const double hi[3]);
 

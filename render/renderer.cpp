@@ -149,6 +149,16 @@ void backgroundTile(Job &job, int x0, int y0, int x1, int y1) {
   job.culledRays += n;
 }
 
+// Whether no camera ray of the tile can meet the scene: it misses every
+// culling box of the view (or the table's bounds when the view has none).
+bool tileShowsNothing(const SceneView &view, const Camera &cam, int x0, int y0, int x1, int y1) {
+  const TileFrustum frustum(cam, x0, y0, x1, y1);
+  if (view.cullBoxes.empty()) return frustum.misses(view.scene->bounds_lo, view.scene->bounds_hi);
+  for (const SceneView::Box &b : view.cullBoxes)
+    if (!frustum.misses(b.lo.data(), b.hi.data())) return false;
+  return true;
+}
+
 template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   const csgc_scene *scene = job.view->scene;
   const Camera &cam = *job.cam;
@@ -326,7 +336,7 @@ bool renderFrame(const SceneView &view, const RenderOptions &opt, Frame &out, Re
     for (int t = range.begin(); t != range.end(); ++t) {
       int x0 = (t % tilesX) * kTile, y0 = (t / tilesX) * kTile;
       int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
-      if (withColor && rectangleMissesBox(cam, x0, y0, x1, y1, scene->bounds_lo, scene->bounds_hi)) {
+      if (withColor && tileShowsNothing(view, cam, x0, y0, x1, y1)) {
         backgroundTile(job, x0, y0, x1, y1);
       } else if (withColor) {
         if (useF32) shadeTile<float>(job, x0, y0, x1, y1);

@@ -38,6 +38,13 @@ struct SceneView {
   // Points of unbounded leaves (plane point, cone apex, cylinder axis point):
   // the default region frames them when an axis has no finite extent.
   std::vector<Vec3> anchors;
+  // Finite boxes whose union holds the whole solid (e.g. the boxes of the
+  // root union's children), for skipping tiles that show none of them;
+  // empty: the table's bounds serve.
+  struct Box {
+    Vec3 lo, hi;
+  };
+  std::vector<Box> cullBoxes;
 };
 
 enum class Precision { F32, F64 };

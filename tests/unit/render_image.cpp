@@ -285,3 +285,35 @@ TEST_CASE("render colour: color() tints its leaf, alpha blends to the background
   Frame none = render(view, opt);
   CHECK(clear.rgb == none.rgb);
 }
+
+TEST_CASE("render culling: tiles outside every culling box are background, the picture unchanged",
+          "[render]") {
+  MockScene m;
+  m.build();
+  RenderOptions opt = frontView(96, 64);
+  opt.fovDeg = 60;
+  SceneView plain = viewOf(m); // culls by the table's bounds (the ball's box)
+  SceneView none = viewOf(m);
+  none.cullBoxes.push_back({{-100, -100, -100}, {100, 100, 100}}); // holds everything: culls nothing
+  SceneView tight = viewOf(m);
+  tight.cullBoxes.push_back({{-1, -1, -1}, {1, 1, 1}});
+  Frame a, b, c;
+  RenderStats sa, sb, sc;
+  std::string error;
+  REQUIRE(renderFrame(plain, opt, a, &sa, &error));
+  REQUIRE(renderFrame(none, opt, b, &sb, &error));
+  REQUIRE(renderFrame(tight, opt, c, &sc, &error));
+  CHECK(sb.culledRays == 0);
+  CHECK(sa.culledRays > 0);
+  CHECK(sc.culledRays == sa.culledRays);
+  CHECK(sa.cameraRays == sb.cameraRays);
+  CHECK(a.rgb == b.rgb); // culling changes no pixel
+  CHECK(c.rgb == b.rgb);
+  // A culling box that misses the ball removes it from the picture: the
+  // boxes are trusted to hold the solid (the driver takes them from the IR).
+  SceneView wrong = viewOf(m);
+  wrong.cullBoxes.push_back({{5, 5, 5}, {6, 6, 6}});
+  Frame w;
+  REQUIRE(renderFrame(wrong, opt, w, nullptr, &error));
+  CHECK(w.rgb != b.rgb);
+}

@@ -88,3 +88,41 @@ TEST_CASE("render interp: automatic framing of an unbounded scene", "[render][in
   CHECK(ball > 0.05 * f.w * f.h);
   CHECK(border == 0);
 }
+
+TEST_CASE("render interp: the view's culling boxes come from the root union's children", "[render][interp]") {
+  {
+    csgc::test::SceneBuilder b;
+    int a = b.sphere({-8, 0, 0}, 1), c = b.sphere({8, 0, 0}, 1), d = b.box({-1, -1, -1}, {1, 1, 1});
+    b.unite({a, c, d});
+    csgc::ir::Scene scene = b.finish();
+    auto backend = csgc::makeInterpreterBackend(scene);
+    SceneView view = csgc::driver::sceneView(scene, backend->table());
+    REQUIRE(view.cullBoxes.size() == 3);
+    // Each holds its child's box (rounded outwards).
+    CHECK(view.cullBoxes[0].lo[0] <= -9);
+    CHECK(view.cullBoxes[0].hi[0] >= -7);
+    // The tiles between the three objects are skipped, the picture is the same.
+    RenderOptions opt;
+    opt.width = 256; // the 6-unit gaps span more than a 16-pixel tile
+    opt.height = 64;
+    opt.eye = Vec3{0, -30, 0};
+    opt.fovDeg = 20;
+    opt.lookAt = Vec3{0, 0, 0};
+    Frame split, whole;
+    RenderStats ss, sw;
+    std::string error;
+    REQUIRE(renderFrame(view, opt, split, &ss, &error));
+    SceneView rootOnly = view;
+    rootOnly.cullBoxes.clear();
+    REQUIRE(renderFrame(rootOnly, opt, whole, &sw, &error));
+    CHECK(split.rgb == whole.rgb);
+    CHECK(ss.culledRays > sw.culledRays);
+  }
+  {
+    // An unbounded root (a ground plane): nothing to cull by.
+    csgc::ir::Scene scene = ballOnGround();
+    auto backend = csgc::makeInterpreterBackend(scene);
+    SceneView view = csgc::driver::sceneView(scene, backend->table());
+    CHECK(view.cullBoxes.empty());
+  }
+}
