@@ -6,7 +6,9 @@
 # BUILD_DIR holds the csgc binary (default build/), OUT_DIR receives one PNG
 # per example (default docs/images/). Each picture uses the automatic framing
 # (no camera flags), so it also shows what a plain `csgc render` gives.
-# Pass extra render flags in CSGC_RENDER_FLAGS, e.g. CSGC_RENDER_FLAGS="--engine interp".
+# Size and samples: CSGC_EXAMPLE_SIZE (default 400x300, the README's) and
+# CSGC_EXAMPLE_SPP (default 4). Pass extra render flags in CSGC_RENDER_FLAGS,
+# e.g. CSGC_RENDER_FLAGS="--engine interp".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,7 +25,7 @@ status=0
 for src in examples/*.csg; do
   name=$(basename "$src" .csg)
   # shellcheck disable=SC2086 # CSGC_RENDER_FLAGS is a list of flags
-  if "$csgc" render "$src" -o "$out/$name.png" --size 640x480 --spp 9 --quiet ${CSGC_RENDER_FLAGS:-}; then
+  if "$csgc" render "$src" -o "$out/$name.png" --size "${CSGC_EXAMPLE_SIZE:-400x300}" --spp "${CSGC_EXAMPLE_SPP:-4}" --quiet ${CSGC_RENDER_FLAGS:-}; then
     echo "render_examples: $out/$name.png"
   else
     echo "render_examples: failed on $src" >&2

@@ -14,30 +14,15 @@
 namespace csgc::kernels {
 
 // false when the line o + t d misses [lo, hi]; else the line is in the box
-// only for t in [tNear, tFar] (a zero direction component is decided by the
-// origin, so 0 * inf never arises and tNear/tFar may be -inf/+inf).
-// With inv: inv[k] = 1 / d[k] computed once per ray (as lineMissesBox's),
-// the slab ends are products instead of quotients (three roundings each,
-// still inside the 2 gamma(3) widening); without it, quotients.
+// only for t in [tNear, tFar] (the slabs of kernels::detail::slabs, with or
+// without the reciprocals inv, widened by 2 gamma(3); tNear/tFar may be
+// -inf/+inf).
 template <class T>
 bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T &tNear, T &tFar,
                      const T *inv = nullptr) {
   const T inf = std::numeric_limits<T>::infinity();
-  tNear = -inf;
-  tFar = inf;
-  for (int k = 0; k < 3; ++k) {
-    if (d[k] == 0) {
-      if (o[k] < lo[k] || o[k] > hi[k])
-        return false;
-      continue;
-    }
-    T ta = inv ? detail::slabEnd(lo[k] - o[k], inv[k]) : (lo[k] - o[k]) / d[k];
-    T tb = inv ? detail::slabEnd(hi[k] - o[k], inv[k]) : (hi[k] - o[k]) / d[k];
-    bool pos = d[k] > 0;
-    T near = pos ? ta : tb, far = pos ? tb : ta;
-    tNear = near > tNear ? near : tNear;
-    tFar = far < tFar ? far : tFar;
-  }
+  if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
+    return false;
   const T u = std::numeric_limits<T>::epsilon() / 2;
   const T slack = 2 * (3 * u / (1 - 3 * u));
   T m = std::fabs(tNear) > std::fabs(tFar) ? std::fabs(tNear) : std::fabs(tFar);

@@ -143,29 +143,47 @@ T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
   return inf;
 }
 
-// Slabs over the whole line (t in R). A zero direction component (+0 or -0)
-// is decided by the origin alone, so 0 * inf never arises; otherwise the
-// slab ends are divided rather than multiplied by a reciprocal, because a
-// subnormal component's reciprocal overflows and an origin on the slab plane
-// would then give 0 * inf = NaN. The final test allows pbrt's 2 gamma(3) of
-// relative slack, so rounding never culls a box the line really meets.
+namespace detail {
+
+// The slabs of [lo, hi] over the whole line o + t d (t in R): false when a
+// slab the line is parallel to excludes it, else the intersection of the
+// slab intervals, unwidened, in [tNear, tFar] (possibly empty or infinite).
+// A zero direction component (+0 or -0) is decided by the origin alone, so
+// 0 * inf never arises there. With inv (inv[k] = 1 / d[k], once per ray) the
+// ends are products, three roundings each instead of the quotients' two; a
+// subnormal component's reciprocal overflows, and slabEnd reads the 0 * inf
+// of an origin on that plane as the quotient's 0.
 template <class T>
-bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv) {
-  const T inf = detail::inf<T>();
-  T tNear = -inf, tFar = inf;
+inline bool slabs(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv, T &tNear, T &tFar) {
+  tNear = -inf<T>();
+  tFar = inf<T>();
   for (int k = 0; k < 3; ++k) {
     if (d[k] == 0) {
       if (o[k] < lo[k] || o[k] > hi[k])
-        return true;
+        return false;
       continue;
     }
-    T ta = inv ? detail::slabEnd(lo[k] - o[k], inv[k]) : (lo[k] - o[k]) / d[k];
-    T tb = inv ? detail::slabEnd(hi[k] - o[k], inv[k]) : (hi[k] - o[k]) / d[k];
+    T ta = inv ? slabEnd(lo[k] - o[k], inv[k]) : (lo[k] - o[k]) / d[k];
+    T tb = inv ? slabEnd(hi[k] - o[k], inv[k]) : (hi[k] - o[k]) / d[k];
     bool pos = d[k] > 0;
     T near = pos ? ta : tb, far = pos ? tb : ta;
-    tNear = detail::maxOf(tNear, near);
-    tFar = detail::minOf(tFar, far);
+    tNear = maxOf(tNear, near);
+    tFar = minOf(tFar, far);
   }
+  return true;
+}
+
+} // namespace detail
+
+// Slabs over the whole line (t in R), by detail::slabs. The final test
+// allows pbrt's 2 gamma(3) of relative slack, so rounding never culls a box
+// the line really meets.
+template <class T>
+bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv) {
+  const T inf = detail::inf<T>();
+  T tNear, tFar;
+  if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
+    return true;
   if (tNear <= tFar)
     return false;
   const T u = std::numeric_limits<T>::epsilon() / 2;

@@ -229,7 +229,7 @@ TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
   CHECK(hits > 0);
 }
 
-TEST_CASE("jit: packet entry points compiled ahead on a background thread", "[jit]") {
+TEST_CASE("jit: packets compiled ahead on a background thread give the scalar answers", "[jit]") {
   const ir::Scene scene = jitTestScenes()[2];
   for (int ahead : {32, 64}) {
     INFO("packetsAhead " << ahead);

@@ -3,6 +3,7 @@
 // (kMaxSyntaxNodes), leaves (kMaxLeaves), evaluation work (kMaxEvalWork),
 // the diagnostics kept (kMaxKeptDiagnostics), deep constant and expression
 // nesting together, binary junk and truncated files.
+#include "tests/unit/robust_support.h"
 #include "compiler/check/eval.h"
 #include "compiler/pipeline/pipeline.h"
 
@@ -35,13 +36,7 @@ struct Run {
 
 using Lines = std::vector<std::string>;
 
-std::string repeat(const std::string &s, size_t n) {
-  std::string out;
-  out.reserve(s.size() * n);
-  for (size_t i = 0; i < n; ++i)
-    out += s;
-  return out;
-}
+using csgc::test::repeat;
 
 } // namespace
 

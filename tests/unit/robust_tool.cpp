@@ -2,6 +2,7 @@
 // past each limit give one clear error and exit 1; `query` answers every
 // line in order, and flushes each answer before it reports a bad line, so
 // stdout and stderr read together stay in step with the input.
+#include "tests/unit/robust_support.h"
 #include "compiler/parse/parser.h"
 
 #include <catch2/catch.hpp>
@@ -80,13 +81,7 @@ size_t count(const std::string &text, const std::string &what) {
   return n;
 }
 
-std::string repeat(const std::string &s, size_t n) {
-  std::string out;
-  out.reserve(s.size() * n);
-  for (size_t i = 0; i < n; ++i)
-    out += s;
-  return out;
-}
+using csgc::test::repeat;
 
 } // namespace
 
