@@ -103,8 +103,8 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     children_.insert(children_.end(), node.children.begin(), node.children.end());
     nt.childEnd = static_cast<int>(children_.size());
     for (int k = 0; k < 3; ++k) {
-      nt.lo[k] = roundDown<T>(node.bounds.lo[k]);
-      nt.hi[k] = roundUp<T>(node.bounds.hi[k]);
+      nt.box[k] = roundDown<T>(node.bounds.lo[k]);
+      nt.box[3 + k] = roundUp<T>(node.bounds.hi[k]);
     }
     // The kernels want room for na + nb spans, whatever the IR's tighter
     // static bound says, so capacities are recomputed from the children.
@@ -149,8 +149,8 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     for (const ir::BvhNode &b : node.bvh) {
       BvhNodeT bt{};
       for (int k = 0; k < 3; ++k) {
-        bt.lo[k] = roundDown<T>(b.box.lo[k]);
-        bt.hi[k] = roundUp<T>(b.box.hi[k]);
+        bt.box[k] = roundDown<T>(b.box.lo[k]);
+        bt.box[3 + k] = roundUp<T>(b.box.hi[k]);
       }
       bt.left = b.left < 0 ? -1 : base + b.left;
       bt.right = b.right < 0 ? -1 : base + b.right;
@@ -264,7 +264,7 @@ template <class T> void Interpreter<T>::evalNode(int i, const Line &line) const 
   const NodeT &node = nodes_[i];
   Span<T> *out = buf + node.offset;
   counts[i] = 0;
-  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.lo, node.hi, line.inv))
+  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.box, node.box + 3, line.inv))
     return;
   const Span<T> *res = nullptr;
   int32_t n = 0;
@@ -339,9 +339,27 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     return tNear - best > 2 * kernels::tolerance(m, extent_);
   };
 
+  // Item k of the BVH's leaves: its child's spans, merged (or kept for the
+  // merge at the end).
+  auto visitItem = [&](int k) {
+    const int c = bvhItems_[k];
+    evalSubtree(c, line);
+    const int32_t nc = line.counts[c];
+    if (nc == 0)
+      return;
+    if (prune) {
+      accN = kernels::spanUnion<T>(acc, accN, line.buf + nodes_[c].offset, nc, tmp, extent_);
+      std::swap(acc, tmp);
+      int32_t tag, entering;
+      best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
+    } else {
+      bs.hits.push_back(c);
+    }
+  };
+
+  const kernels::LineBoxes<T> boxes(line.o, line.d, line.inv);
   T tNear, tFar;
-  if (kernels::lineBoxInterval(line.o, line.d, bvh_[nodes_[i].bvhRoot].lo, bvh_[nodes_[i].bvhRoot].hi,
-                               tNear, tFar, line.inv))
+  if (boxes.interval(bvh_[nodes_[i].bvhRoot].box, tNear, tFar))
     bs.stack.push_back({nodes_[i].bvhRoot, tNear});
   // The first crossing moves later when a child extends the span that holds
   // tmin, so a box put aside is not dropped: it is looked at again once the
@@ -366,11 +384,15 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       bs.aside.push_back({b, near});
       continue;
     }
+    if (b < 0) { // an item put aside (below)
+      visitItem(-b - 1);
+      continue;
+    }
     const BvhNodeT &bn = bvh_[b];
     if (bn.count == 0) {
       T n0, f0, n1, f1;
-      bool h0 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.left].lo, bvh_[bn.left].hi, n0, f0, line.inv);
-      bool h1 = kernels::lineBoxInterval(line.o, line.d, bvh_[bn.right].lo, bvh_[bn.right].hi, n1, f1, line.inv);
+      bool h0 = boxes.interval(bvh_[bn.left].box, n0, f0);
+      bool h1 = boxes.interval(bvh_[bn.right].box, n1, f1);
       // Push the farther first so the nearer is visited next.
       if (h0 && h1 && n0 <= n1) {
         bs.stack.push_back({bn.right, n1});
@@ -384,19 +406,18 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       continue;
     }
     for (int k = bn.first; k < bn.first + bn.count; ++k) {
-      const int c = bvhItems_[k];
-      evalSubtree(c, line);
-      const int32_t nc = line.counts[c];
-      if (nc == 0)
-        continue;
       if (prune) {
-        accN = kernels::spanUnion<T>(acc, accN, line.buf + nodes_[c].offset, nc, tmp, extent_);
-        std::swap(acc, tmp);
-        int32_t tag, entering;
-        best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
-      } else {
-        bs.hits.push_back(c);
+        // The item's own box decides too: one past the crossing waits aside
+        // like a BVH node (encoded as -(k + 1)).
+        T n, f;
+        if (!boxes.interval(nodes_[bvhItems_[k]].box, n, f))
+          continue;
+        if (pruned(n)) {
+          bs.aside.push_back({-k - 1, n});
+          continue;
+        }
       }
+      visitItem(k);
     }
   }
   bs.aside.resize(asideBase);

@@ -58,12 +58,12 @@ private:
     ir::NodeKind kind;
     int leaf;
     int childBegin, childEnd; // range in children_
-    T lo[3], hi[3];
+    T box[6]; // lo, then hi (rounded outward)
     int offset; // of its spans in the scratch buffer
     int bvhRoot = -1; // in bvh_, for a union evaluated through its BVH
   };
   struct BvhNodeT {
-    T lo[3], hi[3];
+    T box[6]; // lo, then hi (rounded outward)
     int left, right;  // in bvh_ (inner nodes)
     int first, count; // in bvhItems_ (count > 0: a leaf)
   };

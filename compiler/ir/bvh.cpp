@@ -14,37 +14,58 @@ constexpr int kBins = 16;
 // its expected child work beats evaluating every item in a leaf.
 constexpr double kTraversalCost = 0.5;
 
-double area(const Box &b) {
-  if (b.empty())
-    return 0;
-  double dx = static_cast<double>(b.hi[0] - b.lo[0]);
-  double dy = static_cast<double>(b.hi[1] - b.lo[1]);
-  double dz = static_cast<double>(b.hi[2] - b.lo[2]);
-  return 2 * (dx * dy + dy * dz + dz * dx);
-}
+// A box in double for the builder's sums: the SAH only compares areas, so
+// rounding does not matter there; the nodes' own boxes are exact unions of
+// the items' boxes (in Real), computed bottom-up.
+struct FastBox {
+  double lo[3] = {INFINITY, INFINITY, INFINITY};
+  double hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  void include(const FastBox &o) {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], o.lo[i]);
+      hi[i] = std::max(hi[i], o.hi[i]);
+    }
+  }
+  double area() const {
+    if (lo[0] > hi[0] || lo[1] > hi[1] || lo[2] > hi[2])
+      return 0;
+    double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+    return 2 * (dx * dy + dy * dz + dz * dx);
+  }
+};
 
 class Builder {
 public:
   Builder(const std::vector<Box> &boxes, std::vector<BvhNode> &bvh, std::vector<int> &items)
       : boxes_(boxes), bvh_(bvh), items_(items) {
+    fast_.reserve(boxes.size());
     centroids_.reserve(boxes.size());
-    for (const Box &b : boxes)
-      centroids_.push_back({static_cast<double>((b.lo[0] + b.hi[0]) / 2),
-                            static_cast<double>((b.lo[1] + b.hi[1]) / 2),
-                            static_cast<double>((b.lo[2] + b.hi[2]) / 2)});
+    for (const Box &b : boxes) {
+      FastBox f;
+      for (int i = 0; i < 3; ++i) // the centroid
+        f.lo[i] = f.hi[i] = static_cast<double>((b.lo[i] + b.hi[i]) / 2);
+      centroids_.push_back(f);
+      for (int i = 0; i < 3; ++i) {
+        f.lo[i] = static_cast<double>(b.lo[i]);
+        f.hi[i] = static_cast<double>(b.hi[i]);
+      }
+      fast_.push_back(f);
+    }
   }
 
   // Fills node `index` from items_[first, first + count).
   void build(int index, int first, int count) {
-    Box box, centroidBox;
+    FastBox box, centroidBox;
     for (int i = first; i < first + count; ++i) {
-      box.include(boxes_[items_[i]]);
-      const auto &c = centroids_[items_[i]];
-      centroidBox.include(Box{{c[0], c[1], c[2]}, {c[0], c[1], c[2]}});
+      box.include(fast_[items_[i]]);
+      centroidBox.include(centroids_[items_[i]]);
     }
-    bvh_[index].box = box;
     int mid = count <= kBvhMaxLeafItems ? -1 : split(first, count, box, centroidBox);
     if (mid < 0) {
+      Box exact;
+      for (int i = first; i < first + count; ++i)
+        exact.include(boxes_[items_[i]]);
+      bvh_[index].box = exact;
       bvh_[index].first = first;
       bvh_[index].count = count;
       return;
@@ -56,6 +77,9 @@ public:
     bvh_[index].right = left + 1;
     build(left, first, mid - first);
     build(left + 1, mid, first + count - mid);
+    Box exact = bvh_[left].box;
+    exact.include(bvh_[left + 1].box);
+    bvh_[index].box = exact;
   }
 
 private:
@@ -63,11 +87,11 @@ private:
   // returns the first index of the right side, or -1 to make a leaf. Items
   // with coincident centroids fall back to a median split so every leaf
   // stays small.
-  int split(int first, int count, const Box &box, const Box &centroidBox) {
+  int split(int first, int count, const FastBox &box, const FastBox &centroidBox) {
     int axis = 0;
     double ext[3];
     for (int k = 0; k < 3; ++k)
-      ext[k] = static_cast<double>(centroidBox.hi[k] - centroidBox.lo[k]);
+      ext[k] = centroidBox.hi[k] - centroidBox.lo[k];
     for (int k = 1; k < 3; ++k)
       if (ext[k] > ext[axis])
         axis = k;
@@ -76,41 +100,41 @@ private:
       int *mid = begin + count / 2;
       return static_cast<int>(mid - items_.data());
     }
-    const double lo = static_cast<double>(centroidBox.lo[axis]);
+    const double lo = centroidBox.lo[axis];
     const double scale = kBins / ext[axis];
     auto binOf = [&](int item) {
-      int b = static_cast<int>((centroids_[item][axis] - lo) * scale);
+      int b = static_cast<int>((centroids_[item].lo[axis] - lo) * scale);
       return std::clamp(b, 0, kBins - 1);
     };
-    std::array<Box, kBins> binBox;
+    std::array<FastBox, kBins> binBox;
     std::array<int, kBins> binCount{};
     for (int *p = begin; p != end; ++p) {
       int b = binOf(*p);
-      binBox[b].include(boxes_[*p]);
+      binBox[b].include(fast_[*p]);
       ++binCount[b];
     }
     // Sweep from the right for suffix areas, then from the left for costs.
     std::array<double, kBins> rightArea{};
     std::array<int, kBins> rightCount{};
-    Box acc;
+    FastBox acc;
     int n = 0;
     for (int b = kBins - 1; b > 0; --b) {
       acc.include(binBox[b]);
       n += binCount[b];
-      rightArea[b] = area(acc);
+      rightArea[b] = acc.area();
       rightCount[b] = n;
     }
     double best = static_cast<double>(count); // the leaf's cost
     int bestBin = -1;
-    acc = Box{};
+    acc = FastBox{};
     n = 0;
-    const double parentArea = area(box);
+    const double parentArea = box.area();
     for (int b = 1; b < kBins; ++b) {
       acc.include(binBox[b - 1]);
       n += binCount[b - 1];
       if (n == 0 || rightCount[b] == 0)
         continue;
-      double cost = kTraversalCost + (area(acc) * n + rightArea[b] * rightCount[b]) / parentArea;
+      double cost = kTraversalCost + (acc.area() * n + rightArea[b] * rightCount[b]) / parentArea;
       if (cost < best) {
         best = cost;
         bestBin = b;
@@ -133,7 +157,7 @@ private:
   const std::vector<Box> &boxes_;
   std::vector<BvhNode> &bvh_;
   std::vector<int> &items_;
-  std::vector<std::array<double, 3>> centroids_;
+  std::vector<FastBox> fast_, centroids_; // the items' boxes and centroids in double
 };
 
 } // namespace

@@ -387,6 +387,7 @@ int compact(ir::Scene &scene, int root) {
         live[c] = 1;
   std::vector<int> renumber(scene.nodes.size(), -1);
   std::vector<ir::Node> kept;
+  kept.reserve(static_cast<size_t>(std::count(live.begin(), live.end(), 1)));
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
     if (!live[i])
       continue;
@@ -399,11 +400,29 @@ int compact(ir::Scene &scene, int root) {
   return renumber[root];
 }
 
+// How many solids and leaves the tree holds: lowering makes at most one node
+// per solid, so the scene's arrays are sized once (a large scene would
+// otherwise copy them many times as they grow).
+void countSolids(const check::Solid &s, size_t &solids, size_t &leaves) {
+  ++solids;
+  if (s.children.empty() && s.kind != SolidKind::Union && s.kind != SolidKind::Transform &&
+      s.kind != SolidKind::Intersection && s.kind != SolidKind::Difference)
+    ++leaves;
+  for (const auto &c : s.children)
+    countSolids(*c, solids, leaves);
+}
+
 } // namespace
 
 ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &options) {
   ir::Scene scene;
   scene.name = checked.source ? checked.source->name() : "<scene>";
+  if (checked.root) {
+    size_t solids = 0, leaves = 0;
+    countSolids(*checked.root, solids, leaves);
+    scene.nodes.reserve(solids + 1);
+    scene.leaves.reserve(leaves);
+  }
   Lowering lowering(scene, options);
   int root = checked.root ? lowering.lowerUnion(checked.root->children, ir::identityAffine()) : -1;
   if (root < 0) {

@@ -18,7 +18,7 @@ namespace csgc::kernels {
 // without the reciprocals inv, widened by 2 gamma(3); tNear/tFar may be
 // -inf/+inf).
 template <class T>
-bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T &tNear, T &tFar,
+[[gnu::always_inline]] inline bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T &tNear, T &tFar,
                      const T *inv = nullptr) {
   const T inf = std::numeric_limits<T>::infinity();
   if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
@@ -35,5 +35,46 @@ bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T
   tFar += slack * m;
   return tNear <= tFar;
 }
+
+// lineBoxInterval for one line against many boxes (a BVH traversal): the
+// per-line choices are made once. Boxes are given as bounds[6] = {lo, hi}.
+// Returns exactly what lineBoxInterval(o, d, lo, hi, tNear, tFar, inv)
+// returns: where no direction component is zero the slab ends are the same
+// products, taken from the plane each axis enters by; else it calls it.
+template <class T> struct LineBoxes {
+  const T *o, *d, *inv;
+  int nearPlane[3], farPlane[3]; // indices into bounds[6]
+  bool general;                  // some d[k] == 0: lineBoxInterval decides
+
+  LineBoxes(const T o_[3], const T d_[3], const T inv_[3]) : o(o_), d(d_), inv(inv_) {
+    general = false;
+    for (int k = 0; k < 3; ++k) {
+      general = general || d[k] == 0;
+      bool pos = d[k] > 0;
+      nearPlane[k] = pos ? k : 3 + k;
+      farPlane[k] = pos ? 3 + k : k;
+    }
+  }
+
+  [[gnu::always_inline]] bool interval(const T bounds[6], T &tNear, T &tFar) const {
+    if (general)
+      return lineBoxInterval(o, d, bounds, bounds + 3, tNear, tFar, inv);
+    const T inf = std::numeric_limits<T>::infinity();
+    tNear = -inf;
+    tFar = inf;
+    for (int k = 0; k < 3; ++k) {
+      tNear = detail::maxOf(tNear, detail::slabEnd(bounds[nearPlane[k]] - o[k], inv[k]));
+      tFar = detail::minOf(tFar, detail::slabEnd(bounds[farPlane[k]] - o[k], inv[k]));
+    }
+    const T u = std::numeric_limits<T>::epsilon() / 2;
+    const T slack = 2 * (3 * u / (1 - 3 * u));
+    T m = detail::maxOf(std::fabs(tNear), std::fabs(tFar));
+    if (!(m < inf))
+      return tNear <= tFar;
+    tNear -= slack * m;
+    tFar += slack * m;
+    return tNear <= tFar;
+  }
+};
 
 } // namespace csgc::kernels

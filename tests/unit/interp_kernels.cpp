@@ -238,6 +238,44 @@ TEMPLATE_TEST_CASE("kernels: line against box", "[kernels]", float, double, long
   CHECK(f1 >= T(2));
 }
 
+TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's answers bit for bit", "[kernels]", float,
+                   double, long double) {
+  using T = TestType;
+  const T inf = std::numeric_limits<T>::infinity();
+  const T tiny = std::numeric_limits<T>::denorm_min();
+  // Directions with zero (both signs), subnormal and ordinary components;
+  // origins inside, outside and on the planes of the boxes; boxes finite,
+  // half-infinite and flat.
+  const T comps[] = {T(0), -T(0), tiny, -tiny, T(1), T(-1), T(0.37), T(-2.5)};
+  const T origins[] = {T(0), T(1), T(-1), T(0.5), T(3)};
+  const T boxes[][6] = {{0, 0, 0, 1, 1, 1},       {-1, -1, -1, 1, 1, 1}, {0.5, 0, -inf, 0.5, 2, inf},
+                        {-inf, -inf, 0, inf, inf, 1}, {1, 1, 1, 3, 3, 3}};
+  int checked = 0, differing = 0;
+  for (T dx : comps)
+    for (T dy : comps)
+      for (T dz : comps) {
+        const T d[3] = {dx, dy, dz};
+        if (dx == 0 && dy == 0 && dz == 0)
+          continue;
+        const T inv[3] = {T(1) / dx, T(1) / dy, T(1) / dz};
+        for (T ox : origins)
+          for (T oy : origins) {
+            const T o[3] = {ox, oy, T(0.5)};
+            const LineBoxes<T> lines(o, d, inv);
+            for (const auto &b : boxes) {
+              T n0 = 0, f0 = 0, n1 = 0, f1 = 0;
+              bool a = lineBoxInterval(o, d, b, b + 3, n0, f0, inv);
+              bool c = lines.interval(b, n1, f1);
+              ++checked;
+              if (a != c || (a && (!(n0 == n1 || (n0 != n0 && n1 != n1)) || !(f0 == f1 || (f0 != f0 && f1 != f1)))))
+                ++differing;
+            }
+          }
+      }
+  CHECK(checked > 10000);
+  CHECK(differing == 0);
+}
+
 TEMPLATE_TEST_CASE("kernels: half-space edge cases", "[kernels]", float, double, long double) {
   using T = TestType;
   const T inf = std::numeric_limits<T>::infinity();
