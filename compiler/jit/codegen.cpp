@@ -394,6 +394,8 @@ private:
       return int32(0);
     if (ch.size() == 1)
       return node(ch[0], dest, covered);
+    if (unrollsBvh(n))
+      return bvhUnion(n, dest, covered);
     BasicBlock *done = BasicBlock::Create(C, "bool.done", F);
     std::vector<std::pair<BasicBlock *, Value *>> incoming;
     auto stopIfEmpty = [&](Value *count) {
@@ -448,6 +450,68 @@ private:
     for (auto &[bb, v] : incoming)
       phi->addIncoming(v, bb);
     return phi;
+  }
+
+  // A union with a BVH (compiler/ir/bvh.h): its hierarchy unrolled, each
+  // BVH box a test that skips the children below it, the children merged
+  // into an accumulator as they come (union is order-free). The packet
+  // step (prepareBvh) walks the same boxes in the same order.
+  bool testsBvhBox(const ir::Box &box, const ir::Box *covered) const {
+    return !(allInfinite(box) || (covered && sameBox(*covered, box)));
+  }
+
+  struct Accumulator {
+    Value *acc, *tmp, *count; // stack slots: two span buffers (ping-pong) and the count
+  };
+
+  Value *bvhUnion(const ir::Node &n, Value *dest, const ir::Box *covered) {
+    const int cap = capacity[&n - S.nodes.data()];
+    Accumulator a{stackArray(ptr, 1, "acc"), stackArray(ptr, 1, "acc.tmp"), stackArray(i32, 1, "acc.count")};
+    B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.acc);
+    B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.tmp);
+    B.CreateStore(int32(0), a.count);
+    bvhNode(n, 0, covered, a);
+    Value *count = B.CreateLoad(i32, a.count);
+    const uint64_t spanBytes = M.getDataLayout().getTypeAllocSize(spanTy);
+    Value *bytes = B.CreateMul(B.CreateZExt(count, B.getInt64Ty()), B.getInt64(spanBytes));
+    B.CreateMemCpy(dest, MaybeAlign(), B.CreateLoad(ptr, a.acc), MaybeAlign(), bytes);
+    return count;
+  }
+
+  void bvhNode(const ir::Node &n, int b, const ir::Box *covered, const Accumulator &a) {
+    const ir::BvhNode &bn = n.bvh[b];
+    BasicBlock *join = nullptr;
+    if (testsBvhBox(bn.box, covered)) {
+      BasicBlock *inside = BasicBlock::Create(C, "bvh.hit", F);
+      join = BasicBlock::Create(C, "bvh.join", F);
+      B.CreateCondBr(missesBox(bn.box), join, inside);
+      B.SetInsertPoint(inside);
+      covered = &bn.box;
+    }
+    if (bn.count == 0) {
+      bvhNode(n, bn.left, covered, a);
+      bvhNode(n, bn.right, covered, a);
+    }
+    for (int item = bn.first; item < bn.first + bn.count; ++item) {
+      const int c = n.bvhItems[item];
+      Value *childBuf = stackArray(spanTy, capacity[c], "spans.child");
+      Value *count = node(c, childBuf, covered);
+      BasicBlock *merge = BasicBlock::Create(C, "bvh.merge", F);
+      BasicBlock *next = BasicBlock::Create(C, "bvh.next", F);
+      B.CreateCondBr(B.CreateICmpEQ(count, int32(0)), next, merge);
+      B.SetInsertPoint(merge);
+      Value *acc = B.CreateLoad(ptr, a.acc), *tmp = B.CreateLoad(ptr, a.tmp);
+      Value *merged = B.CreateCall(k.unite, {acc, B.CreateLoad(i32, a.count), childBuf, count, tmp, extent()});
+      B.CreateStore(tmp, a.acc);
+      B.CreateStore(acc, a.tmp);
+      B.CreateStore(merged, a.count);
+      B.CreateBr(next);
+      B.SetInsertPoint(next);
+    }
+    if (join) {
+      B.CreateBr(join);
+      B.SetInsertPoint(join);
+    }
   }
 
   int rootCapacity() const { return S.root >= 0 ? capacity[S.root] : 1; }
@@ -599,12 +663,64 @@ private:
     }
     if (n.kind == ir::NodeKind::Leaf)
       prepareLeaf(S.leaves[n.leaf], rayO, rayD);
-    for (int c : n.children)
-      prepareNode(c, below, parent, rayO, rayD, o, d, inv);
+    if (unrollsBvh(n))
+      prepareBvh(n, 0, below, parent, rayO, rayD, o, d, inv);
+    else
+      for (int c : n.children)
+        prepareNode(c, below, parent, rayO, rayD, o, d, inv);
     if (join) {
       B.CreateBr(join);
       B.SetInsertPoint(join);
     }
+  }
+
+  // Whether node() walks this node's children through its BVH (bvhUnion).
+  static bool unrollsBvh(const ir::Node &n) {
+    return n.kind == ir::NodeKind::Union && n.children.size() > 1 && !n.bvh.empty();
+  }
+
+  // The masks and leaves of bvhNode()'s walk, for the batch.
+  void prepareBvh(const ir::Node &n, int b, const ir::Box *covered, Value *parent, Value *rayO, Value *rayD,
+                  Value *const o[3], Value *const d[3], Value *const inv[3]) {
+    const ir::BvhNode &bn = n.bvh[b];
+    BasicBlock *join = nullptr;
+    if (testsBvhBox(bn.box, covered)) {
+      Value *lanes = boxHitMask(bn.box, o, d, inv);
+      if (parent)
+        lanes = B.CreateAnd(lanes, parent);
+      Value *word = maskWord(lanes);
+      B.CreateStore(word, elem(batch.masks, i32, nextSlot++));
+      parent = lanes;
+      covered = &bn.box;
+      BasicBlock *inside = BasicBlock::Create(C, "batch.any", F);
+      join = BasicBlock::Create(C, "batch.join", F);
+      B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), join, inside);
+      B.SetInsertPoint(inside);
+    }
+    if (bn.count == 0) {
+      prepareBvh(n, bn.left, covered, parent, rayO, rayD, o, d, inv);
+      prepareBvh(n, bn.right, covered, parent, rayO, rayD, o, d, inv);
+    }
+    for (int k = bn.first; k < bn.first + bn.count; ++k)
+      prepareNode(n.bvhItems[k], covered, parent, rayO, rayD, o, d, inv);
+    if (join) {
+      B.CreateBr(join);
+      B.SetInsertPoint(join);
+    }
+  }
+
+  void countBvh(const ir::Node &n, int b, const ir::Box *covered, int &tests, int &leaves) const {
+    const ir::BvhNode &bn = n.bvh[b];
+    if (testsBvhBox(bn.box, covered)) {
+      ++tests;
+      covered = &bn.box;
+    }
+    if (bn.count == 0) {
+      countBvh(n, bn.left, covered, tests, leaves);
+      countBvh(n, bn.right, covered, tests, leaves);
+    }
+    for (int k = bn.first; k < bn.first + bn.count; ++k)
+      countBatch(n.bvhItems[k], covered, tests, leaves);
   }
 
   void countBatch(int index, const ir::Box *covered, int &tests, int &leaves) const {
@@ -614,6 +730,10 @@ private:
     bool tested = testsBox(n, covered);
     tests += tested ? 1 : 0;
     leaves += n.kind == ir::NodeKind::Leaf ? 1 : 0;
+    if (unrollsBvh(n)) {
+      countBvh(n, 0, tested ? &n.bounds : covered, tests, leaves);
+      return;
+    }
     for (int c : n.children)
       countBatch(c, tested ? &n.bounds : covered, tests, leaves);
   }

@@ -1,6 +1,7 @@
 // jit_scenes.h: hand-built scenes and random rays shared by the JIT tests.
 #pragma once
 
+#include "compiler/ir/bvh.h"
 #include "scene_builder.h"
 
 #include <cmath>
@@ -49,6 +50,31 @@ inline std::vector<ir::Scene> jitTestScenes() {
     int post = b.mapped(b.box({-0.2, -0.2, 0}, {0.2, 0.2, 2}), rotationZ(45));
     b.unite({cut, post});
     scenes.push_back(b.finish(-1, "slab with bites"));
+  }
+  {
+    // A union large enough for a BVH (unrolled in the JIT), with touching
+    // spheres that merge across children, a difference child and a nested
+    // union with a BVH of its own.
+    SceneBuilder b;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> pos(-1.5, 1.5), rad(0.1, 0.4);
+    std::vector<int> kids;
+    for (int i = 0; i < 12; ++i) {
+      ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
+      ir::Real r = rad(rng);
+      kids.push_back(i % 3 ? b.sphere(c, r) : b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + r, c[2] + r}));
+    }
+    for (int i = 0; i < 4; ++i)
+      kids.push_back(b.sphere({-1 + 0.4 * i, 1.2, -1.2}, 0.2));
+    kids.push_back(b.subtract({b.box({1, 1, 1}, {1.6, 1.6, 1.6}), b.sphere({1.3, 1.3, 1.3}, 0.35)}));
+    std::vector<int> inner;
+    for (int i = 0; i < 8; ++i)
+      inner.push_back(b.sphere({0.25 * i - 1, -1.2, 0.3}, 0.15));
+    kids.push_back(b.intersect({b.unite(inner), b.box({-1.2, -1.3, 0.2}, {1.2, -1.1, 0.5})}));
+    b.unite(kids);
+    ir::Scene bvh = b.finish(-1, "union through a BVH");
+    ir::buildBvhs(bvh);
+    scenes.push_back(std::move(bvh));
   }
   return scenes;
 }
