@@ -4,6 +4,7 @@
 #include "runtime/kernels/bvh.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <limits>
 
@@ -46,7 +47,6 @@ template <class T> struct BvhScratch {
     int node;
     T tNear;
   };
-  std::vector<Entry> stack;
   std::vector<Entry> aside; // boxes past the first crossing found so far
   std::vector<int> hits;
   std::vector<Span<T>> acc[2];
@@ -159,8 +159,26 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       bvh_.push_back(bt);
     }
     nodes_[i].bvhRoot = base;
+    std::function<int(int)> depth = [&](int b) {
+      const ir::BvhNode &n = node.bvh[b];
+      return n.count > 0 ? 1 : 1 + std::max(depth(n.left), depth(n.right));
+    };
+    nodes_[i].bvhDepth = depth(0);
+    windowed_ = windowed_ || i != scene.root; // the root's own BVH prunes by itself
     for (int c : node.children)
       deferred_[c] = 1;
+  }
+  // The spine: through first children of differences and intersections
+  // down to a leaf, whose span holds every crossing of the root.
+  for (int j = scene.root; tree && j >= 0;) {
+    const ir::Node &n = scene.nodes[j];
+    if (n.kind == ir::NodeKind::Leaf) {
+      spineLeaf_ = j == scene.root ? -1 : n.leaf;
+      break;
+    }
+    if ((n.kind != ir::NodeKind::Difference && n.kind != ir::NodeKind::Intersection) || n.children.empty())
+      break;
+    j = n.children[0];
   }
   // owner[j]: the nearest deferred strict ancestor of j (-1: none). The
   // nodes a deferred c evaluates before itself are those it owns; the top
@@ -225,9 +243,10 @@ bool Interpreter<T>::leafSpan(const LeafT &leaf, const T o[3], const T d[3], Spa
 
 template <class T>
 int32_t Interpreter<T>::evaluate(const T o[3], const T d[3], Span<T> *buf, int32_t *counts,
-                                 bool firstOnly, T tmin) const {
+                                 bool firstOnly, T tmin, T wlo, T whi) const {
   const T inv[3] = {T(1) / d[0], T(1) / d[1], T(1) / d[2]};
-  const Line line{o, d, inv, buf, counts, firstOnly, tmin};
+  const kernels::LineBoxes<T> boxes(o, d, inv);
+  const Line line{o, d, inv, &boxes, buf, counts, firstOnly, tmin, wlo, whi};
   for (int k = ownedBegin_[0]; k < ownedBegin_[1]; ++k)
     evalNode(owned_[k], line);
   return root_ < 0 ? 0 : counts[root_];
@@ -264,7 +283,7 @@ template <class T> void Interpreter<T>::evalNode(int i, const Line &line) const 
   const NodeT &node = nodes_[i];
   Span<T> *out = buf + node.offset;
   counts[i] = 0;
-  if (node.kind == ir::NodeKind::Empty || kernels::lineMissesBox(o, d, node.box, node.box + 3, line.inv))
+  if (node.kind == ir::NodeKind::Empty || line.boxes->misses(node.box))
     return;
   const Span<T> *res = nullptr;
   int32_t n = 0;
@@ -321,8 +340,8 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   // gap to it could not be closed) cannot change it. A child's spans lie in
   // its box, so they start no earlier than the box's tNear.
   const bool prune = line.firstOnly && i == root_;
+  const bool windowed = line.wlo > -kInf || line.whi < kInf;
   const size_t hitBase = bs.hits.size();
-  const size_t stackBase = bs.stack.size();
   Span<T> *acc = nullptr, *tmp = nullptr;
   int32_t accN = 0;
   T best = inf;
@@ -343,6 +362,16 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   // merge at the end).
   auto visitItem = [&](int k) {
     const int c = bvhItems_[k];
+    if (prune && nodes_[c].kind == ir::NodeKind::Leaf) { // its box was tested above
+      Span<T> s;
+      if (!leafSpan(leaves_[nodes_[c].leaf], line.o, line.d, s))
+        return;
+      accN = kernels::spanUnion<T>(acc, accN, &s, 1, tmp, extent_);
+      std::swap(acc, tmp);
+      int32_t tag, entering;
+      best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
+      return;
+    }
     evalSubtree(c, line);
     const int32_t nc = line.counts[c];
     if (nc == 0)
@@ -357,29 +386,45 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     }
   };
 
-  const kernels::LineBoxes<T> boxes(line.o, line.d, line.inv);
-  T tNear, tFar;
-  if (boxes.interval(bvh_[nodes_[i].bvhRoot].box, tNear, tFar))
-    bs.stack.push_back({nodes_[i].bvhRoot, tNear});
+  const kernels::LineBoxes<T> &boxes = *line.boxes;
+  // The traversal stack: depth-first, so it never holds more than the BVH's
+  // depth plus one entries (one entry put aside is taken back at a time).
+  using Entry = typename BvhScratch<T>::Entry;
+  constexpr int kLocalStack = 64;
+  Entry local[kLocalStack];
+  std::vector<Entry> deep;
+  Entry *stack = local;
+  if (nodes_[i].bvhDepth + 2 > kLocalStack) {
+    deep.resize(static_cast<size_t>(nodes_[i].bvhDepth) + 2);
+    stack = deep.data();
+  }
+  int top = 0;
+  // A box the line meets within the window.
+  auto meets = [&](const T box[6], T &near) {
+    T far;
+    return boxes.interval(box, near, far) && far >= line.wlo && near <= line.whi;
+  };
+  T tNear;
+  if (meets(bvh_[nodes_[i].bvhRoot].box, tNear))
+    stack[top++] = {nodes_[i].bvhRoot, tNear};
   // The first crossing moves later when a child extends the span that holds
   // tmin, so a box put aside is not dropped: it is looked at again once the
   // stack is empty, until every box put aside starts past the crossing.
   const size_t asideBase = bs.aside.size();
   for (;;) {
-    if (bs.stack.size() == stackBase) {
-      size_t keep = asideBase;
-      for (size_t k = asideBase; k < bs.aside.size(); ++k) {
-        if (pruned(bs.aside[k].tNear))
-          bs.aside[keep++] = bs.aside[k];
-        else
-          bs.stack.push_back(bs.aside[k]);
-      }
-      bs.aside.resize(keep);
-      if (bs.stack.size() == stackBase)
+    if (top == 0) {
+      // Take back the nearest entry put aside that is no longer past the crossing.
+      size_t pick = bs.aside.size();
+      for (size_t k = asideBase; k < bs.aside.size(); ++k)
+        if (!pruned(bs.aside[k].tNear) && (pick == bs.aside.size() || bs.aside[k].tNear < bs.aside[pick].tNear))
+          pick = k;
+      if (pick == bs.aside.size())
         break;
+      stack[top++] = bs.aside[pick];
+      bs.aside[pick] = bs.aside.back();
+      bs.aside.pop_back();
     }
-    auto [b, near] = bs.stack.back();
-    bs.stack.pop_back();
+    auto [b, near] = stack[--top];
     if (prune && pruned(near)) {
       bs.aside.push_back({b, near});
       continue;
@@ -390,29 +435,29 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     }
     const BvhNodeT &bn = bvh_[b];
     if (bn.count == 0) {
-      T n0, f0, n1, f1;
-      bool h0 = boxes.interval(bvh_[bn.left].box, n0, f0);
-      bool h1 = boxes.interval(bvh_[bn.right].box, n1, f1);
+      T n0, n1;
+      bool h0 = meets(bvh_[bn.left].box, n0);
+      bool h1 = meets(bvh_[bn.right].box, n1);
       // Push the farther first so the nearer is visited next.
       if (h0 && h1 && n0 <= n1) {
-        bs.stack.push_back({bn.right, n1});
-        bs.stack.push_back({bn.left, n0});
+        stack[top++] = {bn.right, n1};
+        stack[top++] = {bn.left, n0};
       } else {
         if (h0)
-          bs.stack.push_back({bn.left, n0});
+          stack[top++] = {bn.left, n0};
         if (h1)
-          bs.stack.push_back({bn.right, n1});
+          stack[top++] = {bn.right, n1};
       }
       continue;
     }
     for (int k = bn.first; k < bn.first + bn.count; ++k) {
-      if (prune) {
-        // The item's own box decides too: one past the crossing waits aside
-        // like a BVH node (encoded as -(k + 1)).
-        T n, f;
-        if (!boxes.interval(nodes_[bvhItems_[k]].box, n, f))
+      if (prune || windowed) {
+        // The item's own box decides too (outside the window: skipped; past
+        // the crossing: put aside like a BVH node, encoded as -(k + 1)).
+        T n;
+        if (!meets(nodes_[bvhItems_[k]].box, n))
           continue;
-        if (pruned(n)) {
+        if (prune && pruned(n)) {
           bs.aside.push_back({-k - 1, n});
           continue;
         }
@@ -478,29 +523,70 @@ void Interpreter<T>::normalAt(int32_t tag, const T o[3], const T d[3], T t, T n[
     n[j] = sign * m[j];
 }
 
-template <class T> T Interpreter<T>::phi(const T o[3], const T d[3], T tmin) const {
+template <class T>
+T Interpreter<T>::firstCrossing(const T o[3], const T d[3], T tmin, int32_t &tag, int32_t &entering) const {
   Scratch<T> &s = scratch<T>();
   s.spans.resize(scratchSize_);
   s.counts.resize(nodes_.size());
-  int32_t n = evaluate(o, d, s.spans.data(), s.counts.data(), true, tmin);
-  if (n == 0)
-    return std::numeric_limits<T>::infinity();
+  tag = -1;
+  entering = 0;
+  auto pass = [&](T wlo, T whi) {
+    int32_t n = evaluate(o, d, s.spans.data(), s.counts.data(), true, tmin, wlo, whi);
+    if (n == 0) {
+      tag = -1;
+      return kInf;
+    }
+    return kernels::firstCrossing(s.spans.data() + nodes_[root_].offset, n, tmin, extent_, &tag, &entering);
+  };
+  // Spans wholly before tmin - 2 tol cannot hold or merge into the first
+  // crossing (firstCrossing looks from tmin - tol).
+  T wlo = tmin - 2 * kernels::tolerance(tmin, extent_);
+  if (!windowed_)
+    return pass(wlo, kInf);
+  // The root's crossings lie in the span of its spine leaf (a difference
+  // lies in its first child, an intersection in each child), so nothing
+  // outside that span matters.
+  T near = -kInf, far = kInf;
+  if (spineLeaf_ >= 0) {
+    Span<T> hull;
+    if (!leafSpan(leaves_[spineLeaf_], o, d, hull))
+      return kInf;
+    near = hull.t0 - 2 * kernels::tolerance(hull.t0, extent_);
+    far = hull.t1 + 2 * kernels::tolerance(hull.t1, extent_);
+  } else {
+    const T inv[3] = {T(1) / d[0], T(1) / d[1], T(1) / d[2]};
+    const kernels::LineBoxes<T> boxes(o, d, inv);
+    if (!boxes.interval(nodes_[root_].box, near, far))
+      return kInf;
+  }
+  if (far < wlo)
+    return kInf;
+  wlo = std::max(wlo, near);
+  const T whiAll = spineLeaf_ >= 0 ? far : kInf;
+  // First a window of 1/64 of the scene's extent past where the crossing
+  // may begin: a crossing found there, clear of its end by twice the
+  // tolerance, is the answer. (A sponge's first crossing is mostly near its
+  // hull's, and a pass costs only the children it meets; measured on
+  // OpenSCAD's sponge, windows of 1/16 to 1/128 did about as well, one of
+  // 1/8 was slower, and a second, wider window did not pay.)
+  const T whi = std::max(near, tmin) + extent_ / 64;
+  if (whi < far) {
+    T t = pass(wlo, whi);
+    if (t < whi - 2 * kernels::tolerance(whi, extent_))
+      return t;
+  }
+  return pass(wlo, whiAll);
+}
+
+template <class T> T Interpreter<T>::phi(const T o[3], const T d[3], T tmin) const {
   int32_t tag, entering;
-  return kernels::firstCrossing(s.spans.data() + nodes_[root_].offset, n, tmin, extent_, &tag,
-                                &entering);
+  return firstCrossing(o, d, tmin, tag, entering);
 }
 
 template <class T> RayHit<T> Interpreter<T>::hit(const T o[3], const T d[3], T tmin) const {
   RayHit<T> h{std::numeric_limits<T>::infinity(), {0, 0, 0}, -1, false};
-  Scratch<T> &s = scratch<T>();
-  s.spans.resize(scratchSize_);
-  s.counts.resize(nodes_.size());
-  int32_t n = evaluate(o, d, s.spans.data(), s.counts.data(), true, tmin);
-  if (n == 0)
-    return h;
   int32_t tag, entering;
-  T t = kernels::firstCrossing(s.spans.data() + nodes_[root_].offset, n, tmin, extent_, &tag,
-                               &entering);
+  T t = firstCrossing(o, d, tmin, tag, entering);
   if (tag < 0)
     return h;
   h.t = t;

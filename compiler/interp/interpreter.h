@@ -8,9 +8,11 @@
 #pragma once
 
 #include "compiler/ir/scene_ir.h"
+#include "runtime/kernels/bvh.h"
 #include "runtime/kernels/kernels.h"
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace csgc {
@@ -61,6 +63,7 @@ private:
     T box[6]; // lo, then hi (rounded outward)
     int offset; // of its spans in the scratch buffer
     int bvhRoot = -1; // in bvh_, for a union evaluated through its BVH
+    int bvhDepth = 0; // its levels
   };
   struct BvhNodeT {
     T box[6]; // lo, then hi (rounded outward)
@@ -69,11 +72,16 @@ private:
   };
   struct Line {
     const T *o, *d;
-    const T *inv; // 1 / d per axis, for the box tests
+    const T *inv; // 1 / d per axis
+    const kernels::LineBoxes<T> *boxes; // the box tests
     kernels::Span<T> *buf;
     int32_t *counts;
     bool firstOnly; // only the root's first crossing >= tmin is wanted
     T tmin;
+    // BVH children whose boxes lie wholly outside [wlo, whi] are skipped:
+    // the booleans act point by point along the line, so the spans inside
+    // the window stay exact (up to the tolerance at its ends).
+    T wlo, whi;
   };
 
   int rootCap() const { return root_ < 0 ? 0 : nodeCap_[root_]; }
@@ -82,7 +90,11 @@ private:
   // With firstOnly, the root's spans may be cut short past its first
   // crossing >= tmin (that crossing is exact).
   int32_t evaluate(const T o[3], const T d[3], kernels::Span<T> *buf, int32_t *counts,
-                   bool firstOnly = false, T tmin = 0) const;
+                   bool firstOnly = false, T tmin = 0, T wlo = -kInf, T whi = kInf) const;
+  static constexpr T kInf = std::numeric_limits<T>::infinity();
+  // The root's first crossing >= tmin (inf and tag -1 when none), through a
+  // window first where the scene has BVH unions below its root.
+  T firstCrossing(const T o[3], const T d[3], T tmin, int32_t &tag, int32_t &entering) const;
   // One node's spans into its slot, its children already evaluated (or
   // evaluated here, for a union with a BVH).
   void evalNode(int i, const Line &line) const;
@@ -111,6 +123,8 @@ private:
   std::vector<int> owned_;
   std::vector<int> ownedBegin_;
   int root_ = -1;
+  bool windowed_ = false; // firstCrossing looks through a window first
+  int spineLeaf_ = -1;    // a leaf whose span holds every crossing of the root
   int scratchSize_ = 0; // node slots plus two fold buffers
   int foldOffset_ = 0;
   int foldCap_ = 0;

@@ -39,33 +39,54 @@ template <class T>
 // lineBoxInterval for one line against many boxes (a BVH traversal): the
 // per-line choices are made once. Boxes are given as bounds[6] = {lo, hi}.
 // Returns exactly what lineBoxInterval(o, d, lo, hi, tNear, tFar, inv)
-// returns: where no direction component is zero the slab ends are the same
-// products, taken from the plane each axis enters by; else it calls it.
+// returns: where every reciprocal is finite (no direction component zero or
+// subnormal) the slab ends are the same products, taken from the plane each
+// axis enters by, and need no NaN check; else it calls it.
 template <class T> struct LineBoxes {
   const T *o, *d, *inv;
   int nearPlane[3], farPlane[3]; // indices into bounds[6]
-  bool general;                  // some d[k] == 0: lineBoxInterval decides
+  bool general; // some d[k] == 0 or 1 / d[k] overflows: lineBoxInterval decides
 
   LineBoxes(const T o_[3], const T d_[3], const T inv_[3]) : o(o_), d(d_), inv(inv_) {
     general = false;
     for (int k = 0; k < 3; ++k) {
-      general = general || d[k] == 0;
+      general = general || d[k] == 0 || !(std::fabs(inv[k]) < std::numeric_limits<T>::infinity());
       bool pos = d[k] > 0;
       nearPlane[k] = pos ? k : 3 + k;
       farPlane[k] = pos ? 3 + k : k;
     }
   }
 
+  // detail::slabs for this line (not general).
+  [[gnu::always_inline]] void slabs(const T bounds[6], T &tNear, T &tFar) const {
+    const T inf = std::numeric_limits<T>::infinity();
+    tNear = -inf;
+    tFar = inf;
+    for (int k = 0; k < 3; ++k) { // finite reciprocals: no 0 * inf, so no NaN
+      tNear = detail::maxOf(tNear, (bounds[nearPlane[k]] - o[k]) * inv[k]);
+      tFar = detail::minOf(tFar, (bounds[farPlane[k]] - o[k]) * inv[k]);
+    }
+  }
+
+  // Exactly lineMissesBox(o, d, bounds, bounds + 3, inv).
+  [[gnu::always_inline]] bool misses(const T bounds[6]) const {
+    if (general)
+      return lineMissesBox(o, d, bounds, bounds + 3, inv);
+    T tNear, tFar;
+    slabs(bounds, tNear, tFar);
+    if (tNear <= tFar)
+      return false;
+    const T u = std::numeric_limits<T>::epsilon() / 2;
+    const T gamma3 = 3 * u / (1 - 3 * u);
+    T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
+    return !(m < std::numeric_limits<T>::infinity()) || tNear - tFar > 2 * gamma3 * m;
+  }
+
   [[gnu::always_inline]] bool interval(const T bounds[6], T &tNear, T &tFar) const {
     if (general)
       return lineBoxInterval(o, d, bounds, bounds + 3, tNear, tFar, inv);
     const T inf = std::numeric_limits<T>::infinity();
-    tNear = -inf;
-    tFar = inf;
-    for (int k = 0; k < 3; ++k) {
-      tNear = detail::maxOf(tNear, detail::slabEnd(bounds[nearPlane[k]] - o[k], inv[k]));
-      tFar = detail::minOf(tFar, detail::slabEnd(bounds[farPlane[k]] - o[k], inv[k]));
-    }
+    slabs(bounds, tNear, tFar);
     const T u = std::numeric_limits<T>::epsilon() / 2;
     const T slack = 2 * (3 * u / (1 - 3 * u));
     T m = detail::maxOf(std::fabs(tNear), std::fabs(tFar));

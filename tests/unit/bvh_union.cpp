@@ -194,6 +194,85 @@ TEMPLATE_TEST_CASE("bvh: interpreter answers match the plain fold", "[bvh]", flo
   }
 }
 
+namespace {
+
+// A sponge-like solid: a box minus a union of many bars and balls (its BVH
+// sits below the root, so the interpreter's first crossing looks through a
+// window first), then minus a half-space, with an intersection on the spine.
+ir::Scene randomSponge(unsigned seed, bool withBvh) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(-1, 1), thin(0.03, 0.12);
+  SceneBuilder b;
+  int body = b.intersect({b.box({-1, -1, -1}, {1, 1, 1}), b.sphere({0, 0, 0}, 1.6)});
+  std::vector<int> cutters{body};
+  for (int i = 0; i < 60; ++i) {
+    double c1 = pos(rng), c2 = pos(rng), h = thin(rng);
+    switch (i % 4) {
+    case 0: cutters.push_back(b.box({-1.2, c1 - h, c2 - h}, {1.2, c1 + h, c2 + h})); break;
+    case 1: cutters.push_back(b.box({c1 - h, -1.2, c2 - h}, {c1 + h, 1.2, c2 + h})); break;
+    case 2: cutters.push_back(b.box({c1 - h, c2 - h, -1.2}, {c1 + h, c2 + h, 1.2})); break;
+    default: cutters.push_back(b.sphere({c1, c2, pos(rng)}, 3 * h)); break;
+    }
+  }
+  std::vector<int> bars(cutters.begin() + 1, cutters.end());
+  int holes = b.subtract({body, b.unite(bars)});
+  b.subtract({holes, b.halfSpace({0.3, 0.4, 0.866}, -0.8)});
+  ir::Scene s = b.finish();
+  if (withBvh)
+    ir::buildBvhs(s);
+  return s;
+}
+
+} // namespace
+
+TEMPLATE_TEST_CASE("bvh: a difference's first crossing through a window matches the plain fold", "[bvh]", float,
+                   double) {
+  using T = TestType;
+  for (unsigned seed : {4u, 5u}) {
+    ir::Scene withBvh = randomSponge(seed, true);
+    int below = 0;
+    for (size_t i = 0; i < withBvh.nodes.size(); ++i)
+      below += !withBvh.nodes[i].bvh.empty() && static_cast<int>(i) != withBvh.root;
+    REQUIRE(below == 1);
+    Interpreter<T> plain(randomSponge(seed, false));
+    Interpreter<T> fast(withBvh);
+    std::mt19937 rng(seed * 31);
+    std::uniform_real_distribution<double> u(-1, 1), far(-4, 4);
+    int hits = 0, deep = 0;
+    for (int r = 0; r < 3000; ++r) {
+      T o[3], d[3];
+      for (int k = 0; k < 3; ++k) {
+        o[k] = static_cast<T>(r % 2 ? far(rng) : u(rng));
+        d[k] = static_cast<T>(u(rng));
+      }
+      if (r % 7 == 0)
+        d[0] = 1, d[1] = 0, d[2] = 0;
+      T tmin = r % 3 == 0 ? T(0) : static_cast<T>(u(rng));
+      T pa = plain.phi(o, d, tmin), pb = fast.phi(o, d, tmin);
+      INFO("ray " << r);
+      REQUIRE(pa == pb);
+      RayHit<T> ha = plain.hit(o, d, tmin), hb = fast.hit(o, d, tmin);
+      REQUIRE(ha.t == hb.t);
+      REQUIRE(ha.leaf == hb.leaf);
+      REQUIRE(ha.entering == hb.entering);
+      for (int k = 0; k < 3; ++k)
+        REQUIRE(ha.normal[k] == hb.normal[k]);
+      if (std::isfinite(pa)) {
+        ++hits;
+        // Past the first window (1/64 of the extent from the entry into the
+        // body's box): the second pass decided.
+        T enter = -std::numeric_limits<T>::infinity();
+        for (int k = 0; k < 3; ++k)
+          if (d[k] != 0)
+            enter = std::max(enter, std::min((-1 - o[k]) / d[k], (1 - o[k]) / d[k]));
+        deep += pa - std::max(enter, tmin) > T(0.2);
+      }
+    }
+    CHECK(hits > 800);
+    CHECK(deep > 100);
+  }
+}
+
 TEST_CASE("bvh: lowering groups a difference's subtracted children", "[bvh]") {
   std::string src = "difference() {\n  cube(10, center=true);\n";
   for (int i = 0; i < 12; ++i)

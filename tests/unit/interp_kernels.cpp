@@ -238,7 +238,7 @@ TEMPLATE_TEST_CASE("kernels: line against box", "[kernels]", float, double, long
   CHECK(f1 >= T(2));
 }
 
-TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's answers bit for bit", "[kernels]", float,
+TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox's answers bit for bit", "[kernels]", float,
                    double, long double) {
   using T = TestType;
   const T inf = std::numeric_limits<T>::infinity();
@@ -267,6 +267,8 @@ TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's answers bit for b
               bool a = lineBoxInterval(o, d, b, b + 3, n0, f0, inv);
               bool c = lines.interval(b, n1, f1);
               ++checked;
+              if (lineMissesBox(o, d, b, b + 3, inv) != lines.misses(b))
+                ++differing;
               if (a != c || (a && (!(n0 == n1 || (n0 != n0 && n1 != n1)) || !(f0 == f1 || (f0 != f0 && f1 != f1)))))
                 ++differing;
             }
