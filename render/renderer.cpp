@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <thread>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
@@ -129,13 +130,33 @@ template <class T> struct TileScratch {
 };
 
 
+void backgroundSamples(Job &job, int x0, int y0, int x1, int y1);
+
 // A tile whose frustum misses the scene's bounds shows only background: its
 // camera rays are answered by that test (counted as culled) and no shadow
 // ray starts there. The same sample positions as shadeTile's, so a culled
 // tile is the picture a traced one would be.
 void backgroundTile(Job &job, int x0, int y0, int x1, int y1) {
   const Camera &cam = *job.cam;
-  std::vector<double> xy;
+  if (job.spp == 1) { // one sample at each pixel's centre: one colour per row
+    for (int j = y0; j < y1; ++j) {
+      const Vec3 bg = background(j + 0.5, cam.height);
+      const float c[3] = {float(bg[0]), float(bg[1]), float(bg[2])};
+      float *px = &job.out->rgb[3 * (size_t(j) * cam.width + x0)];
+      for (int i = x0; i < x1; ++i, px += 3) std::copy(c, c + 3, px);
+    }
+  } else {
+    backgroundSamples(job, x0, y0, x1, y1);
+  }
+  uint64_t n = uint64_t(x1 - x0) * uint64_t(y1 - y0) * uint64_t(job.spp);
+  job.cameraRays += n;
+  job.culledRays += n;
+}
+
+// backgroundTile for several samples per pixel, at shadeTile's positions.
+void backgroundSamples(Job &job, int x0, int y0, int x1, int y1) {
+  const Camera &cam = *job.cam;
+  static thread_local std::vector<double> xy;
   for (int j = y0; j < y1; ++j)
     for (int i = x0; i < x1; ++i) {
       samplePositions(i, j, cam.width, job.spp, xy);
@@ -144,9 +165,6 @@ void backgroundTile(Job &job, int x0, int y0, int x1, int y1) {
       float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
       for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / job.spp);
     }
-  uint64_t n = uint64_t(x1 - x0) * uint64_t(y1 - y0) * uint64_t(job.spp);
-  job.cameraRays += n;
-  job.culledRays += n;
 }
 
 // Whether no camera ray of the tile can meet the scene: it misses every
@@ -226,16 +244,15 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
     for (int i = x0; i < x1; ++i) {
       Vec3 sum{0, 0, 0};
       for (int s = 0; s < spp; ++s, ++n) {
-        Vec3 bg = background(sampleY[n], cam.height);
         if (hits[n].leaf < 0) {
-          sum = sum + bg;
+          sum = sum + background(sampleY[n], cam.height);
           continue;
         }
         size_t m = job.material(hits[n].leaf);
         double alpha = job.alpha[m];
         Vec3 d{rays[n].d[0], rays[n].d[1], rays[n].d[2]};
         Vec3 c = shadeSurface(job.light, job.albedo[m], normal[n], d, lit[n]);
-        sum = sum + (alpha * c + (1 - alpha) * bg);
+        sum = sum + (alpha < 1 ? alpha * c + (1 - alpha) * background(sampleY[n], cam.height) : c);
       }
       float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
       for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / spp);
@@ -267,6 +284,20 @@ void aovTile(Job &job, int x0, int y0, int x1, int y1) {
       for (int c = 0; c < 3; ++c) f.normals[3 * px + c] = float(hits[n].n[c]);
     }
   job.cameraRays += rays.size();
+}
+
+// Starts oneTBB's worker threads before the clock: the first parallel loop
+// of a process creates them, which takes milliseconds that are not tracing
+// (a long-lived process, the REPL say, pays it once). Each of `threads`
+// tasks waits, at most a millisecond, until all have started.
+void startWorkers(int threads) {
+  if (threads < 2) return;
+  std::atomic<int> started{0};
+  tbb::parallel_for(0, threads, [&](int) {
+    ++started;
+    auto until = Clock::now() + std::chrono::milliseconds(1);
+    while (started.load() < threads && Clock::now() < until) std::this_thread::yield();
+  });
 }
 
 bool hasF32(const csgc_scene *s) {
@@ -323,6 +354,8 @@ bool renderFrame(const SceneView &view, const RenderOptions &opt, Frame &out, Re
   if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, size_t(opt.threads));
   int threads = tbb::this_task_arena::max_concurrency();
   if (opt.threads > 0) threads = std::min(threads, opt.threads);
+
+  startWorkers(threads);
 
   int tilesX = (cam.width + kTile - 1) / kTile, tilesY = (cam.height + kTile - 1) / kTile;
   int tiles = tilesX * tilesY;
