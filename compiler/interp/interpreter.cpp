@@ -88,6 +88,12 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       }
       pt.s = static_cast<T>(p.s);
       pt.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(kernels::coneSin(p.s)) : T(0);
+      pt.pairNext = false;
+      if (i + 1 < leaf.parts.size()) {
+        const ir::Part &q = leaf.parts[i + 1];
+        pt.pairNext = p.kind == ir::PartKind::HalfSpace && q.kind == ir::PartKind::HalfSpace &&
+                      q.a[0] == -p.a[0] && q.a[1] == -p.a[1] && q.a[2] == -p.a[2];
+      }
     }
     leaves_.push_back(lt);
   }
@@ -217,6 +223,18 @@ bool Interpreter<T>::leafSpan(const LeafT &leaf, const T o[3], const T d[3], Spa
     const int index = leaf.firstPart + i;
     const PartT &p = parts_[index];
     T t0, t1;
+    if (p.pairNext) { // a slab: the dot products once, as halfSpaceInterval forms them
+      const T nd = p.a[0] * pd[0] + p.a[1] * pd[1] + p.a[2] * pd[2];
+      const T no = p.a[0] * po[0] + p.a[1] * po[1] + p.a[2] * po[2];
+      if (!kernels::halfSpaceFrom(nd, p.s - no, t0, t1))
+        return false;
+      kernels::convexAdd(s, t0, t1, 2 * index);
+      if (!kernels::halfSpaceFrom(-nd, parts_[index + 1].s + no, t0, t1))
+        return false;
+      kernels::convexAdd(s, t0, t1, 2 * (index + 1));
+      ++i;
+      continue;
+    }
     bool ok = false;
     switch (p.kind) {
     case ir::PartKind::HalfSpace:
@@ -400,7 +418,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   }
   int top = 0;
   // A box the line meets within the window.
-  auto meets = [&](const T box[6], T &near) {
+  auto meets = [&](const T box[6], T &near) __attribute__((always_inline)) {
     T far;
     return boxes.interval(box, near, far) && far >= line.wlo && near <= line.whi;
   };

@@ -50,6 +50,7 @@ private:
     ir::PartKind kind;
     T a[3], b[3], s;
     T sinA; // cones only: sin(half-angle), rounded from long double (kernels::coneSin)
+    bool pairNext; // a half-space whose next part is the opposite half-space (a slab)
   };
   struct LeafT {
     int firstPart, partCount;

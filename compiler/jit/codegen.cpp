@@ -39,7 +39,7 @@ Error internalError(const Twine &what) {
 }
 
 struct Kernels {
-  Function *halfSpace, *sphere, *cone, *cylinder;
+  Function *halfSpace, *halfSpaceFrom, *sphere, *cone, *cylinder;
   Function *halfSpaceNormal, *sphereNormal, *coneNormal, *cylinderNormal;
   Function *convexBegin, *convexAdd, *convexEnd;
   Function *unite, *intersect, *subtract;
@@ -161,6 +161,7 @@ private:
     };
     std::pair<const char *, Function **> all[] = {
         {"halfspace", &k.halfSpace},
+        {"halfspace_from", &k.halfSpaceFrom},
         {"sphere", &k.sphere},
         {"cone", &k.cone},
         {"cylinder", &k.cylinder},
@@ -338,12 +339,53 @@ private:
     return B.CreateLoad(i32, elem(batch.count, i32, at));
   }
 
+  // c.x for the scene constant c: terms with a zero coefficient are left out
+  // and unit ones need no product, which changes at most the sign of a zero
+  // result (x + 0 * y is x for finite y), never a value.
+  Value *dotConst(const ir::Vec3 &c, Value *x) {
+    Value *sum = nullptr;
+    for (int i = 0; i < 3; ++i) {
+      const double ci = f32 ? toT<float>(c[i]) : toT<double>(c[i]);
+      if (ci == 0)
+        continue;
+      Value *xi = load(x, i);
+      Value *term = ci == 1 ? xi : ci == -1 ? B.CreateFNeg(xi) : B.CreateFMul(lit(ci), xi);
+      sum = sum ? B.CreateFAdd(sum, term) : term;
+    }
+    return sum ? sum : lit(0);
+  }
+
+  // The dot products of the last half-space, for its opposite partner (a
+  // slab): for -n they are exactly -(n.d) and n.o negated.
+  struct PlaneDots {
+    const ir::Part *part = nullptr;
+    Value *nd = nullptr, *no = nullptr;
+  } lastPlane;
+
   Value *interval(const ir::Part &p, Value *o, Value *d) {
     auto a = [&](int i) { return real(p.a[i]); };
     auto b = [&](int i) { return real(p.b[i]); };
     switch (p.kind) {
-    case ir::PartKind::HalfSpace:
-      return B.CreateCall(k.halfSpace, {o, d, a(0), a(1), a(2), real(p.s), scratchT0, scratchT1});
+    case ir::PartKind::HalfSpace: {
+      const ir::Part *q = lastPlane.part;
+      Value *nd, *dist;
+      if (q && q->a[0] == -p.a[0] && q->a[1] == -p.a[1] && q->a[2] == -p.a[2]) {
+        nd = B.CreateFNeg(lastPlane.nd);
+        dist = B.CreateFAdd(real(p.s), lastPlane.no);
+        lastPlane = {};
+      } else {
+        nd = dotConst(p.a, d);
+        Value *no = dotConst(p.a, o);
+        dist = B.CreateFSub(real(p.s), no);
+        lastPlane = {&p, nd, no};
+      }
+      return B.CreateCall(k.halfSpaceFrom, {nd, dist, scratchT0, scratchT1});
+    }
+    default: break;
+    }
+    lastPlane = {}; // a pair is two adjacent parts
+    switch (p.kind) {
+    case ir::PartKind::HalfSpace: break;
     case ir::PartKind::Sphere:
       return B.CreateCall(k.sphere, {o, d, a(0), a(1), a(2), real(p.s), scratchT0, scratchT1});
     case ir::PartKind::Cone:
@@ -364,6 +406,7 @@ private:
       d = mapVector(leaf.leafFromWorld, d, false, "d.leaf");
     }
     B.CreateCall(k.convexBegin, {dest});
+    lastPlane = {};
     BasicBlock *done = BasicBlock::Create(C, "leaf.done", F);
     std::vector<std::pair<BasicBlock *, Value *>> incoming;
     for (size_t i = 0; i < leaf.parts.size(); ++i) {

@@ -49,6 +49,9 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
                                           T *t0, T *t1) {                                     \
     return halfSpaceInterval<T>(o, d, nx, ny, nz, s, *t0, *t1) ? 1 : 0;                       \
   }                                                                                           \
+  extern "C" int32_t csgc_k_halfspace_from_##S(T nd, T dist, T *t0, T *t1) {                 \
+    return halfSpaceFrom<T>(nd, dist, *t0, *t1) ? 1 : 0;                                      \
+  }                                                                                           \
   extern "C" int32_t csgc_k_sphere_##S(const T *o, const T *d, T cx, T cy, T cz, T r, T *t0,  \
                                        T *t1) {                                               \
     return sphereInterval<T>(o, d, cx, cy, cz, r, *t0, *t1) ? 1 : 0;                          \

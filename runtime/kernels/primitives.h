@@ -68,10 +68,11 @@ template <class T> T tolerance(T t, T extent) {
 
 // --- primitives ---------------------------------------------------------------
 
-template <class T>
-bool halfSpaceInterval(const T o[3], const T d[3], T nx, T ny, T nz, T s, T &t0, T &t1) {
-  T nd = nx * d[0] + ny * d[1] + nz * d[2];
-  T dist = s - (nx * o[0] + ny * o[1] + nz * o[2]);
+// The interval of {n.x <= s} from nd = n.d and dist = s - n.o (what
+// halfSpaceInterval computes first; a backend that meets a pair of opposite
+// planes, a box's slab, forms the dot products once: for -n they are
+// exactly -nd and s' + n.o).
+template <class T> inline bool halfSpaceFrom(T nd, T dist, T &t0, T &t1) {
   if (nd == 0) { // +0 and -0 alike: the line is parallel to the plane
     if (dist >= 0) {
       t0 = -detail::inf<T>();
@@ -91,6 +92,13 @@ bool halfSpaceInterval(const T o[3], const T d[3], T nx, T ny, T nz, T s, T &t0,
     return false;
   }
   return true;
+}
+
+template <class T>
+bool halfSpaceInterval(const T o[3], const T d[3], T nx, T ny, T nz, T s, T &t0, T &t1) {
+  T nd = nx * d[0] + ny * d[1] + nz * d[2];
+  T dist = s - (nx * o[0] + ny * o[1] + nz * o[2]);
+  return halfSpaceFrom(nd, dist, t0, t1);
 }
 
 template <class T>

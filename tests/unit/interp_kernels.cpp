@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 using namespace csgc::kernels;
@@ -276,6 +277,32 @@ TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox
       }
   CHECK(checked > 10000);
   CHECK(differing == 0);
+}
+
+TEMPLATE_TEST_CASE("kernels: a slab's second plane from the first one's dot products", "[kernels]", float, double) {
+  // For -n, halfSpaceInterval's dot products are exactly -(n.d) and s' + n.o
+  // (no contraction): the interpreter forms them once per slab.
+  using T = TestType;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-2, 2);
+  int same = 0, total = 0;
+  for (int r = 0; r < 20000; ++r) {
+    T o[3], d[3], n[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = T(u(rng));
+      d[k] = r % 5 == 0 && k == 2 ? T(0) : T(u(rng));
+      n[k] = r % 7 == 0 && k == 0 ? T(0) : T(u(rng));
+    }
+    const T s2 = T(u(rng));
+    T a0, a1, b0, b1;
+    bool a = halfSpaceInterval(o, d, -n[0], -n[1], -n[2], s2, a0, a1);
+    const T nd = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+    const T no = n[0] * o[0] + n[1] * o[1] + n[2] * o[2];
+    bool b = halfSpaceFrom(-nd, s2 + no, b0, b1);
+    ++total;
+    same += a == b && a0 == b0 && a1 == b1;
+  }
+  CHECK(same == total);
 }
 
 TEMPLATE_TEST_CASE("kernels: half-space edge cases", "[kernels]", float, double, long double) {
