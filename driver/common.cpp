@@ -61,6 +61,7 @@ std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, co
     std::string error;
     jit::JitOptions options;
     options.packetsAhead = use.packetsAhead;
+    options.tiered = use.tiered;
     auto jit = jit::compileScene(scene, options, &error);
     if (jit)
       return jit;

@@ -39,6 +39,7 @@ bool parseEngine(const std::string &name, EngineKind *out);
 struct BackendUse {
   size_t maxJitLeaves = 128;
   int packetsAhead = 0;
+  bool tiered = false; // jit::JitOptions::tiered
 };
 std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, const BackendUse &use = {});
 

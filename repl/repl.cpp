@@ -279,6 +279,7 @@ void Repl::startJit() {
   jitJobFor_ = compiled_;
   jit::JitOptions jo;
   jo.optLevel = opt_.jitOptLevel;
+  jo.tiered = true; // -O0 code at once, -O3 when it is ready
   jitJob_ = std::async(std::launch::async, [c = compiled_, jo] {
     JitResult r;
     auto start = Clock::now();

@@ -1,6 +1,7 @@
 // jit_bench.cpp: the JIT's numbers (csgc_jit_bench FILE.csg [rays]).
 //
-// Compile latency from source to callable functions (median of 15), and
+// Compile latency from source to callable functions (median of 9, optimized
+// and tiered), and
 // rays per second of phi: JIT f64 vs interpreter f64, JIT packet f32 vs JIT
 // scalar f32 (best of 5 runs each). Rays start on a sphere around the scene
 // and aim at its middle.
@@ -53,23 +54,42 @@ int main(int argc, char **argv) {
     return 1;
   }
   auto t1 = Clock::now();
-  std::vector<double> latency;
-  std::unique_ptr<Backend> jit;
-  for (int i = 0; i < 15; ++i) {
-    auto a = Clock::now();
-    std::optional<ir::Scene> again = load(argv[1], &error);
-    jit = jit::compileScene(*again, options, &error);
-    latency.push_back(seconds(a, Clock::now()));
-    if (!jit) {
-      std::fprintf(stderr, "csgc_jit_bench: %s\n", error.c_str());
-      return 1;
+  // Median, min and max of `runs` compiles, source text to a callable phi
+  // f64 (the previous backend is destroyed before the clock starts: with
+  // tiering that waits for its optimized build).
+  auto latency = [&](const jit::JitOptions &o, int runs, std::unique_ptr<Backend> &keep) {
+    std::vector<double> ms;
+    for (int i = 0; i < runs; ++i) {
+      keep.reset();
+      auto a = Clock::now();
+      std::optional<ir::Scene> again = load(argv[1], &error);
+      keep = jit::compileScene(*again, o, &error);
+      ms.push_back(1e3 * seconds(a, Clock::now()));
+      if (!keep)
+        return std::vector<double>{};
     }
+    std::sort(ms.begin(), ms.end());
+    return ms;
+  };
+  std::unique_ptr<Backend> jit;
+  std::vector<double> full = latency(options, 9, jit);
+  if (full.empty()) {
+    std::fprintf(stderr, "csgc_jit_bench: %s\n", error.c_str());
+    return 1;
   }
-  std::sort(latency.begin(), latency.end());
   std::printf("scene %s: %zu leaves, %zu nodes; front end %.2f ms\n", argv[1], scene->leaves.size(),
               scene->nodes.size(), 1e3 * seconds(t0, t1));
   std::printf("compile latency source -> callable (jit, O%d): median %.1f ms, min %.1f ms, max %.1f ms\n",
-              options.optLevel, 1e3 * latency[latency.size() / 2], 1e3 * latency.front(), 1e3 * latency.back());
+              options.optLevel, full[full.size() / 2], full.front(), full.back());
+  jit::JitOptions quick = options;
+  quick.tiered = true;
+  std::unique_ptr<Backend> tiered;
+  std::vector<double> first = latency(quick, 9, tiered);
+  tiered.reset();
+  if (!first.empty())
+    std::printf("compile latency source -> callable (jit, tiered: O0 first): median %.1f ms, min %.1f ms, "
+                "max %.1f ms\n",
+                first[first.size() / 2], first.front(), first.back());
 
   auto interp = makeInterpreterBackend(*scene);
   const csgc_scene &sj = jit->table(), &si = interp->table();
@@ -146,6 +166,13 @@ int main(int argc, char **argv) {
   }
   double ji = scalar64(sj), ii = scalar64(si);
   std::printf("phi f64: jit %.2f Mrays/s, interpreter %.2f Mrays/s (x%.1f)\n", ji / 1e6, ii / 1e6, ji / ii);
+  {
+    jit::JitOptions o0 = options;
+    o0.optLevel = 0;
+    auto quickJit = jit::compileScene(*scene, o0, &error);
+    if (quickJit)
+      std::printf("phi f64, tier 0 (O0): %.2f Mrays/s\n", scalar64(quickJit->table()) / 1e6);
+  }
   double js = scalar32(sj), jp = packet32(sj);
   std::printf("phi f32: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", js / 1e6, W, jp / 1e6,
               jp / js);

@@ -1032,7 +1032,7 @@ private:
     for (Type *t : target->getFunctionType()->params())
       params.push_back(t);
     std::string entry = target->getName().str().substr(opt.prefix.size() + 1);
-    begin(std::string(kJitThunkPrefix) + "_" + entry, target->getReturnType(), params, false);
+    begin(opt.thunkPrefix + "_" + entry, target->getReturnType(), params, false);
     std::vector<Value *> args;
     for (unsigned i = 1; i < F->arg_size(); ++i)
       args.push_back(F->getArg(i));

@@ -24,16 +24,16 @@ struct CodegenOptions {
   bool f32 = true, f64 = true;
   bool fma = false;      // kernels compiled with contraction, `contract` on our own arithmetic
   bool jitThunks = false;
+  std::string thunkPrefix = "csgc_jit"; // the thunks' names: <thunkPrefix>_<entry>_<f32|f64>
   int packetF32 = 4, packetF64 = 2;
   // Which entry points to emit: bit i stands for kEntryNames[i]. The JIT
-  // compiles one entry per module, on first use, so a caller pays only for
-  // the entry points it calls.
+  // compiles each scalar entry and the packet pair in modules of their own,
+  // on first use, so a caller pays only for the entry points it calls.
   unsigned entries = 0x1f;
 };
 
 // Entry point names, shared by the code generator and the JIT's lookups.
 inline const char *const kEntryNames[] = {"phi", "hit", "crossings", "phi_packet", "hit_packet"};
-inline constexpr const char *kJitThunkPrefix = "csgc_jit";
 
 llvm::Expected<std::unique_ptr<llvm::Module>>
 buildSceneModule(llvm::LLVMContext &context, const ir::Scene &scene, const CodegenOptions &opt);

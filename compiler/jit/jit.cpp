@@ -10,6 +10,7 @@
 #include "compiler/interp/interp_backend.h"
 
 #include <llvm/ADT/StringMap.h>
+#include <llvm/ExecutionEngine/Orc/CompileUtils.h>
 #include <llvm/ExecutionEngine/Orc/JITTargetMachineBuilder.h>
 #include <llvm/ExecutionEngine/Orc/LLJIT.h>
 #include <llvm/ExecutionEngine/Orc/ThreadSafeModule.h>
@@ -32,6 +33,7 @@
 #include <cmath>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 namespace csgc::embedded {
 extern const unsigned char kCsgcHeaderText[];
@@ -127,7 +129,7 @@ Expected<std::unique_ptr<TargetMachine>> makeTargetMachine(const TargetChoice &t
 // The scene's module for target t, optimized.
 Expected<std::unique_ptr<Module>> compileModule(LLVMContext &context, const ir::Scene &scene,
                                                 const CodegenOptions &cg, const TargetChoice &t,
-                                                TargetMachine &tm, const JitOptions &opt) {
+                                                TargetMachine &tm, int optLevel) {
   auto m = buildSceneModule(context, scene, cg);
   if (!m)
     return m.takeError();
@@ -141,7 +143,7 @@ Expected<std::unique_ptr<Module>> compileModule(LLVMContext &context, const ir::
     if (!features.empty())
       f.addFnAttr("target-features", features);
   }
-  optimizeModule(**m, tm, opt.optLevel);
+  optimizeModule(**m, tm, optLevel);
   return m;
 }
 
@@ -170,6 +172,9 @@ public:
   ~JitBackend() override {
     if (ahead_.joinable())
       ahead_.join();
+    std::lock_guard<std::mutex> lock(tierMutex_);
+    for (std::thread &t : tierUps_)
+      t.join();
   }
 
   Error start() {
@@ -205,6 +210,8 @@ public:
   void *entry(Entry e, bool f32) const {
     std::atomic<void *> &slot = slots_[f32][e];
     void *fn = slot.load(std::memory_order_acquire);
+    if (opt_.tiered && fn && calls_[f32][e].fetch_add(1, std::memory_order_relaxed) + 1 == kTierUpCalls)
+      const_cast<JitBackend *>(this)->tierUp(e, f32);
     if (fn)
       return fn;
     auto compiled = const_cast<JitBackend *>(this)->compile(e, f32);
@@ -216,42 +223,84 @@ public:
   }
 
 private:
+  // The entry points of a module: each scalar entry alone, the packet pair
+  // together (the renderer calls both).
+  static unsigned groupOf(Entry e) { return e > kCrossings ? 0x18u : (1u << e); }
+
   Expected<void *> compile(Entry e, bool f32) {
     const bool packets = e > kCrossings;
     std::lock_guard<std::mutex> lock(mutex_[f32][packets]);
     if (void *fn = slots_[f32][e].load(std::memory_order_acquire))
       return fn;
+    const unsigned group = groupOf(e);
+    if (!opt_.tiered || opt_.optLevel == 0) {
+      if (Error err = build(group, f32, opt_.optLevel, "csgc_jit"))
+        return std::move(err);
+      return slots_[f32][e].load(std::memory_order_acquire);
+    }
+    // Tier 0 now; tierUp() replaces it once it has answered kTierUpCalls calls.
+    if (Error err = build(group, f32, 0, "csgc_jit_t0"))
+      return std::move(err);
+    return slots_[f32][e].load(std::memory_order_acquire);
+  }
+
+  // The optimized build of e's group, on a thread of its own: it replaces
+  // the tier-0 code when it is ready (the slots are atomic, and tier-0 code
+  // stays valid for calls in flight). Before the threshold a caller has
+  // spent only milliseconds in tier-0 code, and a short run (one query, a
+  // REPL session) never waits for an -O3 build it would not use.
+  void tierUp(Entry e, bool f32) {
+    const unsigned group = groupOf(e);
+    std::lock_guard<std::mutex> tiers(tierMutex_);
+    if (tieredUp_[f32] & group)
+      return;
+    tieredUp_[f32] |= group;
+    tierUps_.emplace_back([this, group, f32] {
+      if (Error err = build(group, f32, opt_.optLevel, "csgc_jit"))
+        consumeError(std::move(err)); // tier 0 keeps answering
+      ++tierUpsDone_;
+    });
+  }
+
+public:
+  // Groups tiered up (their optimized builds finished, or failed).
+  int tierUpsDone() const { return tierUpsDone_.load(); }
+
+private:
+
+  // Compiles the entries of `group` at optLevel (IR passes and code
+  // generation), adds the object to the JIT and points their slots at it.
+  Error build(unsigned group, bool f32, int optLevel, const std::string &thunkPrefix) {
     // A target machine per compile: groups may compile on two threads.
     auto tm = jtmb_.createTargetMachine();
     if (!tm)
       return tm.takeError();
+    (*tm)->setOptLevel(codegenLevel(optLevel));
     auto context = std::make_unique<LLVMContext>();
     CodegenOptions cg = codegenOptions(target_, opt_, "csgc_scene");
     cg.jitThunks = true;
+    cg.thunkPrefix = thunkPrefix;
     cg.f32 = f32;
     cg.f64 = !f32;
-    // The entry points come in two groups of one module each, per
-    // precision: the scalar ones (phi, hit, crossings: queries, the REPL) and
-    // the packet ones (the renderer). A caller pays for the group it uses;
-    // within a group the module's fixed cost (bitcode, code generation set-up)
-    // is paid once.
-    const unsigned group = packets ? 0x18u : 0x7u;
     cg.entries = group;
-    auto m = compileModule(*context, scene_, cg, target_, **tm, opt_);
+    auto m = compileModule(*context, scene_, cg, target_, **tm, optLevel);
     if (!m)
       return m.takeError();
-    if (Error err = jit_->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
-      return std::move(err);
+    auto object = orc::SimpleCompiler(**tm)(**m);
+    if (!object)
+      return object.takeError();
+    if (Error err = jit_->addObjectFile(std::move(*object)))
+      return err;
     for (int i = 0; i < kEntryCount; ++i) {
       if (!((group >> i) & 1u))
         continue;
-      std::string symbol = std::string(kJitThunkPrefix) + "_" + kEntryNames[i] + (f32 ? "_f32" : "_f64");
+      std::string symbol = thunkPrefix + "_" + kEntryNames[i] + (f32 ? "_f32" : "_f64");
       auto addr = jit_->lookup(symbol);
       if (!addr)
         return addr.takeError();
       slots_[f32][i].store(addr->toPtr<void *>(), std::memory_order_release);
     }
-    return slots_[f32][e].load(std::memory_order_acquire);
+    return Error::success();
   }
 
   void *fallback(Entry e, bool f32) const {
@@ -310,11 +359,27 @@ private:
   csgc_scene table_{};
   std::mutex mutex_[2][2]; // per precision and group (scalar, packets)
   std::thread ahead_;      // JitOptions::packetsAhead
+  // JitOptions::tiered: calls per entry, the groups tiered up, their builds.
+  static constexpr uint32_t kTierUpCalls = 100000;
+  mutable std::atomic<uint32_t> calls_[2][kEntryCount] = {};
+  std::mutex tierMutex_;
+  unsigned tieredUp_[2] = {0, 0};
+  std::vector<std::thread> tierUps_;
+  std::atomic<int> tierUpsDone_{0};
   mutable std::atomic<void *> slots_[2][kEntryCount] = {};
   mutable std::once_flag interpOnce_;
   mutable std::unique_ptr<Backend> interp_;
   mutable std::atomic<const void *> fallbackSelf_{nullptr}; // the interpreter's, once it serves
 };
+
+} // namespace
+
+int tierUpsDone(const Backend &backend) {
+  auto *jit = dynamic_cast<const JitBackend *>(&backend);
+  return jit ? jit->tierUpsDone() : 0;
+}
+
+namespace {
 
 Expected<std::unique_ptr<Backend>> compileSceneImpl(const ir::Scene &scene, const JitOptions &opt) {
   auto t = chooseTarget(opt, true);
@@ -349,7 +414,7 @@ Expected<Compiled> compileForTarget(const ir::Scene &scene, const JitOptions &op
   CodegenOptions cg = codegenOptions(c.target, opt, prefix);
   cg.f32 = f32;
   cg.f64 = f64;
-  auto m = compileModule(*c.context, scene, cg, c.target, *c.tm, opt);
+  auto m = compileModule(*c.context, scene, cg, c.target, *c.tm, opt.optLevel);
   if (!m)
     return m.takeError();
   c.module = std::move(*m);

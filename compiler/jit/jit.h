@@ -25,12 +25,23 @@ struct JitOptions {
   // start, on a background thread, while the scalar f64 ones compile (the
   // renderer uses both); 0: every group compiles on its first call.
   int packetsAhead = 0;
+  // Tiered: each entry point first compiles at -O0 (a fifth to a quarter
+  // of the -O3 compile time, 60-70% of the speed: the kernels still
+  // inline) and answers at once; after 100,000 calls of an entry its
+  // optLevel build starts on a background thread and replaces it when
+  // ready. For queries and the REPL, where the first answer matters; the
+  // renderer and the benchmarks take optimized code only.
+  bool tiered = false;
 };
 
 // Compiles the scene; nullptr and *error on failure (host not supported, a
 // bad cpu or triple, an LLVM failure).
 std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt,
                                           std::string *error);
+
+// For a tiered JIT backend: how many optimized builds have replaced tier-0
+// code so far (0 for any other backend). Tests wait on it.
+int tierUpsDone(const Backend &backend);
 
 struct ObjectOptions {
   std::string objectPath, headerPath;

@@ -10,6 +10,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
+
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -156,6 +158,46 @@ TEST_CASE("jit: FMA mode and lower optimization levels agree within the toleranc
     compareTables<double>(ref->table(), jit->table(), rays, fma ? -1 : 4);
     compareTables<float>(ref->table(), jit->table(), rays, -1);
   }
+}
+
+TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and after the tier-up", "[jit]") {
+  // -O0 and -O3 builds compute the same IEEE operations (no fast-math), so
+  // the answers do not change when the optimized build takes over.
+  std::vector<TestRay> rays = randomRays(200, 23);
+  const ir::Scene scene = jitTestScenes()[3];
+  std::string error;
+  auto full = jit::compileScene(scene, {}, &error);
+  REQUIRE(full);
+  jit::JitOptions opt;
+  opt.tiered = true;
+  auto tiered = jit::compileScene(scene, opt, &error);
+  INFO(error);
+  REQUIRE(tiered);
+  const csgc_scene &a = full->table(), &b = tiered->table();
+  int mismatches = 0, hits = 0;
+  // Round after round: tier 0 first, then (past 100,000 calls of each entry)
+  // while the optimized builds compile on their threads, and after.
+  int rounds = 0, after = 0;
+  auto start = std::chrono::steady_clock::now();
+  while (after < 20 && std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    ++rounds;
+    if (jit::tierUpsDone(*tiered) == 2) // phi's and hit's
+      ++after;
+    for (const TestRay &r : rays) {
+      double t = a.phi_f64(a.self, r.o, r.d, 0), u = b.phi_f64(b.self, r.o, r.d, 0);
+      mismatches += !(t == u || (std::isnan(t) && std::isnan(u)));
+      hits += std::isfinite(t);
+      csgc_hit_f64 ha{}, hb{};
+      a.hit_f64(a.self, r.o, r.d, 0, &ha);
+      b.hit_f64(b.self, r.o, r.d, 0, &hb);
+      mismatches += !(ha.t == hb.t) || ha.leaf != hb.leaf || ha.normal[0] != hb.normal[0] ||
+                    ha.normal[1] != hb.normal[1] || ha.normal[2] != hb.normal[2];
+    }
+  }
+  CHECK(after == 20); // the optimized builds took over
+  CHECK(rounds * rays.size() > 100000);
+  CHECK(mismatches == 0);
+  CHECK(hits > 100);
 }
 
 namespace {
