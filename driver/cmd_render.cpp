@@ -69,6 +69,7 @@ Command addRender(CLI::App &app) {
     BackendUse use;
     use.maxJitLeaves = 48;
     use.packetsAhead = opt.precision == render::Precision::F32 ? 32 : 64;
+    use.tiered = true; // the scalar entries serve framing and the AOVs: -O0 first
     auto backend = makeBackend(*c->scene, kind, use);
     warmUpForRender(backend->table(), opt);
     render::SceneView view = sceneView(*c->scene, backend->table());

@@ -233,7 +233,7 @@ private:
     if (void *fn = slots_[f32][e].load(std::memory_order_acquire))
       return fn;
     const unsigned group = groupOf(e);
-    if (!opt_.tiered || opt_.optLevel == 0) {
+    if (!opt_.tiered || opt_.optLevel == 0 || packets) {
       if (Error err = build(group, f32, opt_.optLevel, "csgc_jit"))
         return std::move(err);
       return slots_[f32][e].load(std::memory_order_acquire);

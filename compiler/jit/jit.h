@@ -25,12 +25,13 @@ struct JitOptions {
   // start, on a background thread, while the scalar f64 ones compile (the
   // renderer uses both); 0: every group compiles on its first call.
   int packetsAhead = 0;
-  // Tiered: each entry point first compiles at -O0 (a fifth to a quarter
-  // of the -O3 compile time, 60-70% of the speed: the kernels still
-  // inline) and answers at once; after 100,000 calls of an entry its
-  // optLevel build starts on a background thread and replaces it when
-  // ready. For queries and the REPL, where the first answer matters; the
-  // renderer and the benchmarks take optimized code only.
+  // Tiered: each scalar entry point (phi, hit, crossings) first compiles at
+  // -O0 (a fifth to a quarter of the -O3 compile time, 52-73% of the speed:
+  // the kernels still inline) and answers at once; after 100,000 calls of
+  // an entry its optLevel build starts on a background thread and replaces
+  // it when ready (the answers do not change: no fast-math). The packet
+  // entry points always compile at optLevel. For queries, the REPL and the
+  // renderer's framing and AOV rays; the benchmarks take optimized code.
   bool tiered = false;
 };
 

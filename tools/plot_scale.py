@@ -1,0 +1,34 @@
+#!/usr/bin/env python3
+"""plot_scale.py CURVE.txt OUT.png: tools/scale_table.sh's growth curves.
+
+CURVE.txt has one `N compile_s csgc_mrays embree_mrays` line per scene size.
+Left: primary-ray rate against N for csgc and Embree 3; right: csgc's
+compile time against N (log-log)."""
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+
+def main():
+    rows = [list(map(float, line.split())) for line in open(sys.argv[1]) if line.strip()]
+    n = [r[0] for r in rows]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    a.loglog(n, [r[2] for r in rows], "o-", label="csgc (exact CSG, interpreter)")
+    a.loglog(n, [r[3] for r in rows], "s--", label="Embree 3 (spheres only)")
+    a.set_xlabel("spheres N")
+    a.set_ylabel("primary rays / s (millions)")
+    a.legend()
+    a.grid(True, which="both", alpha=0.3)
+    b.loglog(n, [max(r[1], 1e-4) for r in rows], "o-")
+    b.set_xlabel("spheres N")
+    b.set_ylabel("compile time, s (source to first ray)")
+    b.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(sys.argv[2], dpi=100)
+
+
+if __name__ == "__main__":
+    main()

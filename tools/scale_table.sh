@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# scale_table.sh [BUILD] [THREADS] [OUT.png]: the figures of issue 7.
+# 1. N random spheres (tools/gen_spheres.py), N = 1 .. 1e5: csgc's compile
+#    time (source -> IR with BVHs -> interpreter ready), peak memory and
+#    primary-ray rate against Embree 3 on the same rays (csgc_scale_bench
+#    --embree: 512x512 camera rays framing [-1,1]^3), best of 3 runs each;
+#    a Markdown table, and a plot of both curves (tools/plot_scale.py).
+# 2. OpenSCAD's Menger sponge (example024, level 3) and the next level
+#    (-D n=4): leaves, front-end time and `csgc render --stats` trace time at
+#    1024x768, 1 sample, on 1 and THREADS threads (best of 3).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+threads=${2:-2}
+plot=${3:-}
+work=$(mktemp -d /tmp/scale_table.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+py=/usr/bin/python3
+"$py" "$here/tools/gen_spheres.py" --all "$work"
+
+field() { sed -n "s/.* $1=\\([^ ]*\\).*/\\1/p"; }
+echo "| N | compile s | max RSS MiB | csgc Mrays/s | Embree Mrays/s | csgc/Embree | hit/miss or t disagreements |"
+echo "|---|---|---|---|---|---|---|"
+: >"$work/curve.txt"
+for n in 1 10 100 1000 10000 100000; do
+  best=""
+  for run in 1 2 3; do
+    line=$("$build/bench/csgc_scale_bench" "$work/spheres_$n.csg" --embree --threads "$threads")
+    rate=$(field mrays_s <<<" $line")
+    if [ -z "$best" ] || awk -v a="$rate" -v b="$(field mrays_s <<<" $best")" 'BEGIN { exit !(a > b) }'; then
+      best=$line
+    fi
+  done
+  c=$(field compile_s <<<" $best"); m=$(field rss_mib <<<" $best"); r=$(field mrays_s <<<" $best")
+  e=$(field embree_mrays_s <<<" $best"); d=$(field disagree <<<" $best")
+  echo "| $n | $c | $m | $r | $e | $(awk -v a="$r" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d |"
+  echo "$n $c $r $e" >>"$work/curve.txt"
+done
+if [ -n "$plot" ]; then
+  "$py" "$here/tools/plot_scale.py" "$work/curve.txt" "$plot"
+fi
+
+echo
+echo '| sponge | leaves | csgc check, s (whole process) | trace s, 1 thread | trace s, '"$threads"' threads |'
+echo "|---|---|---|---|---|"
+for level in 3 4; do
+  scad=/usr/share/openscad/examples/Old/example024.scad
+  openscad -D "n=$level" -o "$work/sponge$level.csg" "$scad" >/dev/null 2>&1
+  leaves=$("$build/csgc" dump --ir "$work/sponge$level.csg" | grep -c '^leaf ' || true)
+  front=$( { /usr/bin/time -f %e "$build/csgc" check "$work/sponge$level.csg" >/dev/null; } 2>&1 | tail -1)
+  row="| level $level | $leaves | $front"
+  for t in 1 "$threads"; do
+    s=$(for run in 1 2 3; do
+      "$build/csgc" render "$work/sponge$level.csg" -o "$work/s.png" --size 1024x768 --spp 1 --threads "$t" \
+        --stats --quiet 2>/dev/null | sed -n 's/^trace_seconds: //p'
+    done | sort -g | head -1)
+    row="$row | $s"
+  done
+  echo "$row |"
+done
