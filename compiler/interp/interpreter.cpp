@@ -89,11 +89,8 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       pt.s = static_cast<T>(p.s);
       pt.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(kernels::coneSin(p.s)) : T(0);
       pt.pairNext = false;
-      if (i + 1 < leaf.parts.size()) {
-        const ir::Part &q = leaf.parts[i + 1];
-        pt.pairNext = p.kind == ir::PartKind::HalfSpace && q.kind == ir::PartKind::HalfSpace &&
-                      q.a[0] == -p.a[0] && q.a[1] == -p.a[1] && q.a[2] == -p.a[2];
-      }
+      if (i + 1 < leaf.parts.size())
+        pt.pairNext = ir::oppositePlanes(p, leaf.parts[i + 1]);
     }
     leaves_.push_back(lt);
   }
@@ -378,30 +375,29 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
 
   // Item k of the BVH's leaves: its child's spans, merged (or kept for the
   // merge at the end).
+  // Prune mode: spans merged into the accumulator as they come.
+  auto merge = [&](const Span<T> *spans, int32_t n) {
+    accN = kernels::spanUnion<T>(acc, accN, spans, n, tmp, extent_);
+    std::swap(acc, tmp);
+    int32_t tag, entering;
+    best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
+  };
   auto visitItem = [&](int k) {
     const int c = bvhItems_[k];
     if (prune && nodes_[c].kind == ir::NodeKind::Leaf) { // its box was tested above
       Span<T> s;
-      if (!leafSpan(leaves_[nodes_[c].leaf], line.o, line.d, s))
-        return;
-      accN = kernels::spanUnion<T>(acc, accN, &s, 1, tmp, extent_);
-      std::swap(acc, tmp);
-      int32_t tag, entering;
-      best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
+      if (leafSpan(leaves_[nodes_[c].leaf], line.o, line.d, s))
+        merge(&s, 1);
       return;
     }
     evalSubtree(c, line);
     const int32_t nc = line.counts[c];
     if (nc == 0)
       return;
-    if (prune) {
-      accN = kernels::spanUnion<T>(acc, accN, line.buf + nodes_[c].offset, nc, tmp, extent_);
-      std::swap(acc, tmp);
-      int32_t tag, entering;
-      best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
-    } else {
+    if (prune)
+      merge(line.buf + nodes_[c].offset, nc);
+    else
       bs.hits.push_back(c);
-    }
   };
 
   const kernels::LineBoxes<T> &boxes = *line.boxes;

@@ -59,6 +59,13 @@ struct Part {
   Real s = 0;
 };
 
+// Whether p and q are half-spaces with exactly opposite normals (the two
+// sides of a slab: a backend forms their dot products once).
+inline bool oppositePlanes(const Part &p, const Part &q) {
+  return p.kind == PartKind::HalfSpace && q.kind == PartKind::HalfSpace && q.a[0] == -p.a[0] &&
+         q.a[1] == -p.a[1] && q.a[2] == -p.a[2];
+}
+
 struct Rgba {
   float r = 0, g = 0, b = 0, a = 1;
 };

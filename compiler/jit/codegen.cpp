@@ -278,11 +278,17 @@ private:
     return f32 ? boundUp<float>(box.hi[i]) : boundUp<double>(box.hi[i]);
   }
 
+  // Whether a non-empty box needs a test below `covered`, the box tested
+  // above it: not when it is all of space or that same box.
+  bool testsBvhBox(const ir::Box &box, const ir::Box *covered) const {
+    return !(allInfinite(box) || (covered && sameBox(*covered, box)));
+  }
+
   // Whether node() tests this node's box (given the box tested above it).
   bool testsBox(const ir::Node &n, const ir::Box *covered) const {
     if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
       return false;
-    return !(allInfinite(n.bounds) || (covered && sameBox(*covered, n.bounds)));
+    return testsBvhBox(n.bounds, covered);
   }
 
   Value *missesBox(const ir::Box &box) {
@@ -369,7 +375,7 @@ private:
     case ir::PartKind::HalfSpace: {
       const ir::Part *q = lastPlane.part;
       Value *nd, *dist;
-      if (q && q->a[0] == -p.a[0] && q->a[1] == -p.a[1] && q->a[2] == -p.a[2]) {
+      if (q && ir::oppositePlanes(*q, p)) {
         nd = B.CreateFNeg(lastPlane.nd);
         dist = B.CreateFAdd(real(p.s), lastPlane.no);
         lastPlane = {};
@@ -499,9 +505,6 @@ private:
   // BVH box a test that skips the children below it, the children merged
   // into an accumulator as they come (union is order-free). The packet
   // step (prepareBvh) walks the same boxes in the same order.
-  bool testsBvhBox(const ir::Box &box, const ir::Box *covered) const {
-    return !(allInfinite(box) || (covered && sameBox(*covered, box)));
-  }
 
   struct Accumulator {
     Value *acc, *tmp, *count; // stack slots: two span buffers (ping-pong) and the count
@@ -681,6 +684,25 @@ private:
     });
   }
 
+  // A tested box of the batch walk: stores the mask word of the lanes that
+  // meet it (within `parent`, which becomes those lanes) in the next slot
+  // and continues in a block that no lane-free batch enters; returns the
+  // join block the caller closes the box's subtree with.
+  BasicBlock *enterBoxLanes(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3],
+                            Value *&parent) {
+    Value *lanes = boxHitMask(box, o, d, inv);
+    if (parent)
+      lanes = B.CreateAnd(lanes, parent);
+    Value *word = maskWord(lanes);
+    B.CreateStore(word, elem(batch.masks, i32, nextSlot++));
+    parent = lanes;
+    BasicBlock *inside = BasicBlock::Create(C, "batch.any", F);
+    BasicBlock *join = BasicBlock::Create(C, "batch.join", F);
+    B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), join, inside);
+    B.SetInsertPoint(inside);
+    return join;
+  }
+
   // node()'s walk for the whole batch: stores the lanes meeting each tested
   // box and computes the leaves; a subtree no lane enters is skipped (no
   // lane's eval_lane reads its words or leaves).
@@ -692,17 +714,8 @@ private:
     const ir::Box *below = covered;
     BasicBlock *join = nullptr;
     if (testsBox(n, covered)) {
-      Value *lanes = boxHitMask(n.bounds, o, d, inv);
-      if (parent)
-        lanes = B.CreateAnd(lanes, parent);
-      Value *word = maskWord(lanes);
-      B.CreateStore(word, elem(batch.masks, i32, nextSlot++));
-      parent = lanes;
+      join = enterBoxLanes(n.bounds, o, d, inv, parent);
       below = &n.bounds;
-      BasicBlock *inside = BasicBlock::Create(C, "batch.any", F);
-      join = BasicBlock::Create(C, "batch.join", F);
-      B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), join, inside);
-      B.SetInsertPoint(inside);
     }
     if (n.kind == ir::NodeKind::Leaf)
       prepareLeaf(S.leaves[n.leaf], rayO, rayD);
@@ -728,17 +741,8 @@ private:
     const ir::BvhNode &bn = n.bvh[b];
     BasicBlock *join = nullptr;
     if (testsBvhBox(bn.box, covered)) {
-      Value *lanes = boxHitMask(bn.box, o, d, inv);
-      if (parent)
-        lanes = B.CreateAnd(lanes, parent);
-      Value *word = maskWord(lanes);
-      B.CreateStore(word, elem(batch.masks, i32, nextSlot++));
-      parent = lanes;
+      join = enterBoxLanes(bn.box, o, d, inv, parent);
       covered = &bn.box;
-      BasicBlock *inside = BasicBlock::Create(C, "batch.any", F);
-      join = BasicBlock::Create(C, "batch.join", F);
-      B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), join, inside);
-      B.SetInsertPoint(inside);
     }
     if (bn.count == 0) {
       prepareBvh(n, bn.left, covered, parent, rayO, rayD, o, d, inv);

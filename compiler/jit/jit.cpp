@@ -210,7 +210,10 @@ public:
   void *entry(Entry e, bool f32) const {
     std::atomic<void *> &slot = slots_[f32][e];
     void *fn = slot.load(std::memory_order_acquire);
-    if (opt_.tiered && fn && calls_[f32][e].fetch_add(1, std::memory_order_relaxed) + 1 == kTierUpCalls)
+    // Only scalar entries are tiered (packets build at optLevel at once), so
+    // the renderer's packet calls never touch the counter.
+    if (opt_.tiered && e <= kCrossings && fn &&
+        calls_[f32][e].fetch_add(1, std::memory_order_relaxed) + 1 == kTierUpCalls)
       const_cast<JitBackend *>(this)->tierUp(e, f32);
     if (fn)
       return fn;

@@ -17,23 +17,28 @@ namespace csgc::kernels {
 // only for t in [tNear, tFar] (the slabs of kernels::detail::slabs, with or
 // without the reciprocals inv, widened by 2 gamma(3); tNear/tFar may be
 // -inf/+inf).
-template <class T>
-[[gnu::always_inline]] inline bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3], T &tNear, T &tFar,
-                     const T *inv = nullptr) {
-  const T inf = std::numeric_limits<T>::infinity();
-  if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
-    return false;
+namespace detail {
+
+// lineBoxInterval's widening of the slab interval [tNear, tFar].
+template <class T> [[gnu::always_inline]] inline bool widenSlabs(T &tNear, T &tFar) {
   const T u = std::numeric_limits<T>::epsilon() / 2;
   const T slack = 2 * (3 * u / (1 - 3 * u));
-  T m = std::fabs(tNear) > std::fabs(tFar) ? std::fabs(tNear) : std::fabs(tFar);
-  if (!(m < inf)) { // an unbounded slab: keep the ends as they are
-    if (!(tNear <= tFar))
-      return false;
-    return true;
-  }
+  T m = maxOf(absOf(tNear), absOf(tFar));
+  if (!(m < inf<T>())) // an unbounded slab: keep the ends as they are
+    return tNear <= tFar;
   tNear -= slack * m;
   tFar += slack * m;
   return tNear <= tFar;
+}
+
+} // namespace detail
+
+template <class T>
+[[gnu::always_inline]] inline bool lineBoxInterval(const T o[3], const T d[3], const T lo[3], const T hi[3],
+                                                   T &tNear, T &tFar, const T *inv = nullptr) {
+  if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
+    return false;
+  return detail::widenSlabs(tNear, tFar);
 }
 
 // lineBoxInterval for one line against many boxes (a BVH traversal): the
@@ -74,27 +79,14 @@ template <class T> struct LineBoxes {
       return lineMissesBox(o, d, bounds, bounds + 3, inv);
     T tNear, tFar;
     slabs(bounds, tNear, tFar);
-    if (tNear <= tFar)
-      return false;
-    const T u = std::numeric_limits<T>::epsilon() / 2;
-    const T gamma3 = 3 * u / (1 - 3 * u);
-    T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
-    return !(m < std::numeric_limits<T>::infinity()) || tNear - tFar > 2 * gamma3 * m;
+    return detail::slabsMiss(tNear, tFar);
   }
 
   [[gnu::always_inline]] bool interval(const T bounds[6], T &tNear, T &tFar) const {
     if (general)
       return lineBoxInterval(o, d, bounds, bounds + 3, tNear, tFar, inv);
-    const T inf = std::numeric_limits<T>::infinity();
     slabs(bounds, tNear, tFar);
-    const T u = std::numeric_limits<T>::epsilon() / 2;
-    const T slack = 2 * (3 * u / (1 - 3 * u));
-    T m = detail::maxOf(std::fabs(tNear), std::fabs(tFar));
-    if (!(m < inf))
-      return tNear <= tFar;
-    tNear -= slack * m;
-    tFar += slack * m;
-    return tNear <= tFar;
+    return detail::widenSlabs(tNear, tFar);
   }
 };
 

@@ -178,19 +178,27 @@ inline bool slabs(const T o[3], const T d[3], const T lo[3], const T hi[3], cons
 // Slabs over the whole line (t in R), by detail::slabs. The final test
 // allows pbrt's 2 gamma(3) of relative slack, so rounding never culls a box
 // the line really meets.
-template <class T>
-bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv) {
-  const T inf = detail::inf<T>();
-  T tNear, tFar;
-  if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
-    return true;
+namespace detail {
+
+// lineMissesBox's decision from the slab interval [tNear, tFar].
+template <class T> inline bool slabsMiss(T tNear, T tFar) {
   if (tNear <= tFar)
     return false;
   const T u = std::numeric_limits<T>::epsilon() / 2;
   const T gamma3 = 3 * u / (1 - 3 * u);
-  T m = detail::maxOf(detail::absOf(tNear), detail::absOf(tFar));
+  T m = maxOf(absOf(tNear), absOf(tFar));
   // An infinite end here means an empty or unreachable slab: a true miss.
-  return !(m < inf) || tNear - tFar > 2 * gamma3 * m;
+  return !(m < inf<T>()) || tNear - tFar > 2 * gamma3 * m;
+}
+
+} // namespace detail
+
+template <class T>
+bool lineMissesBox(const T o[3], const T d[3], const T lo[3], const T hi[3], const T *inv) {
+  T tNear, tFar;
+  if (!detail::slabs(o, d, lo, hi, inv, tNear, tFar))
+    return true;
+  return detail::slabsMiss(tNear, tFar);
 }
 
 } // namespace csgc::kernels

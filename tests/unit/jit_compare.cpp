@@ -15,6 +15,7 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <thread>
 
 using namespace csgc;
 using namespace csgc::test;
@@ -198,6 +199,31 @@ TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and
   CHECK(rounds * rays.size() > 100000);
   CHECK(mismatches == 0);
   CHECK(hits > 100);
+}
+
+TEST_CASE("jit: a tiered backend never rebuilds its packet entry points", "[jit]") {
+  // Packets compile at optLevel at once; calling them past the tier-up
+  // threshold must not start a second build (the renderer calls them).
+  const ir::Scene scene = jitTestScenes()[0];
+  jit::JitOptions opt;
+  opt.tiered = true;
+  std::string error;
+  auto jit = jit::compileScene(scene, opt, &error);
+  REQUIRE(jit);
+  const csgc_scene &s = jit->table();
+  const int W = s.packet_width_f32;
+  std::vector<float> rays(6 * W, 0.0f), t(W);
+  for (int l = 0; l < W; ++l) {
+    rays[l] = -3;         // o = (-3, 0, 0)
+    rays[3 * W + l] = 1;  // d = +x
+  }
+  for (int i = 0; i < 100001; ++i)
+    s.phi_packet_f32(s.self, rays.data(), 0, t.data());
+  CHECK(t[0] == 2.0f); // the box face at x = -1 (inside the ball of radius 1.3)
+  auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(1500))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  CHECK(jit::tierUpsDone(*jit) == 0);
 }
 
 namespace {
