@@ -8,11 +8,6 @@
 
 namespace csgc::render {
 
-Vec3 normalize(const Vec3 &v) {
-  double len = std::sqrt(dot(v, v));
-  return {v[0] / len, v[1] / len, v[2] / len};
-}
-
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;

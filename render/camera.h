@@ -13,10 +13,9 @@
 // along y) so the basis stays defined.
 #pragma once
 
-#include <cmath>
-
 #include "render/renderer.h"
 
+#include <cmath>
 #include <string>
 
 namespace csgc::render {
@@ -115,6 +114,9 @@ inline double dot(const Vec3 &a, const Vec3 &b) { return a[0] * b[0] + a[1] * b[
 inline Vec3 cross(const Vec3 &a, const Vec3 &b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-Vec3 normalize(const Vec3 &v);
+inline Vec3 normalize(const Vec3 &v) {
+  double len = std::sqrt(dot(v, v));
+  return {v[0] / len, v[1] / len, v[2] / len};
+}
 
 } // namespace csgc::render

@@ -187,17 +187,22 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   std::vector<Ray> &rays = sc.rays;
   std::vector<double> &sampleY = sc.sampleY, &xy = sc.xy;
   rays.resize(pixels * spp);
-  sampleY.resize(rays.size());
   const CameraRays camRays(cam);
   size_t n = 0;
-  for (int j = y0; j < y1; ++j)
-    for (int i = x0; i < x1; ++i) {
-      samplePositions(i, j, cam.width, spp, xy);
-      for (int s = 0; s < spp; ++s, ++n) {
-        camRays.at(xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
-        sampleY[n] = xy[2 * s + 1];
+  if (spp == 1) { // samplePositions' one sample: the pixel centre
+    for (int j = y0; j < y1; ++j)
+      for (int i = x0; i < x1; ++i, ++n) camRays.at(i + 0.5, j + 0.5, rays[n].o, rays[n].d);
+  } else {
+    sampleY.resize(rays.size());
+    for (int j = y0; j < y1; ++j)
+      for (int i = x0; i < x1; ++i) {
+        samplePositions(i, j, cam.width, spp, xy);
+        for (int s = 0; s < spp; ++s, ++n) {
+          camRays.at(xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
+          sampleY[n] = xy[2 * s + 1];
+        }
       }
-    }
+  }
 
   Tracer<T> &tracer = sc.tracerFor(scene, job.generation);
   std::vector<Hit> &hits = sc.hits;
@@ -210,8 +215,9 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   std::vector<Ray> &shadow = sc.shadow;
   std::vector<size_t> &shadowOf = sc.shadowOf;
   normal.resize(n);
-  shadow.clear();
-  shadowOf.clear();
+  shadow.resize(n); // at most one shadow ray per sample; `lights` of them used
+  shadowOf.resize(n);
+  size_t lights = 0;
   for (size_t k = 0; k < n; ++k) {
     if (hits[k].leaf < 0) continue;
     Vec3 nrm{hits[k].n[0], hits[k].n[1], hits[k].n[2]};
@@ -224,41 +230,45 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
     Vec3 p{rays[k].o[0] + hits[k].t * d[0], rays[k].o[1] + hits[k].t * d[1],
            rays[k].o[2] + hits[k].t * d[2]};
     double eps = shadowOffset(p, job.extent, hits[k].t, machineEps);
-    Ray r;
+    Ray &r = shadow[lights];
     for (int c = 0; c < 3; ++c) {
       r.o[c] = p[c] + eps * nrm[c];
       r.d[c] = job.light.key[c];
     }
-    shadow.push_back(r);
-    shadowOf.push_back(k);
+    shadowOf[lights++] = k;
   }
   std::vector<double> &shadowT = sc.shadowT, &lit = sc.lit;
-  shadowT.resize(shadow.size());
-  tracer.phi(shadow.data(), shadow.size(), T(0), shadowT.data());
+  shadowT.resize(lights);
+  tracer.phi(shadow.data(), lights, T(0), shadowT.data());
   lit.assign(n, 0.0);
-  for (size_t s = 0; s < shadow.size(); ++s) lit[shadowOf[s]] = std::isinf(shadowT[s]) ? 1.0 : 0.0;
+  for (size_t s = 0; s < lights; ++s) lit[shadowOf[s]] = std::isinf(shadowT[s]) ? 1.0 : 0.0;
 
   // Shade and average the samples of each pixel.
   n = 0;
-  for (int j = y0; j < y1; ++j)
+  for (int j = y0; j < y1; ++j) {
+    const Vec3 rowBackground = background(j + 0.5, cam.height); // the one sample's, spp = 1
+    auto backgroundOf = [&](size_t k) {
+      return spp == 1 ? rowBackground : background(sampleY[k], cam.height);
+    };
     for (int i = x0; i < x1; ++i) {
       Vec3 sum{0, 0, 0};
       for (int s = 0; s < spp; ++s, ++n) {
         if (hits[n].leaf < 0) {
-          sum = sum + background(sampleY[n], cam.height);
+          sum = sum + backgroundOf(n);
           continue;
         }
         size_t m = job.material(hits[n].leaf);
         double alpha = job.alpha[m];
         Vec3 d{rays[n].d[0], rays[n].d[1], rays[n].d[2]};
         Vec3 c = shadeSurface(job.light, job.albedo[m], normal[n], d, lit[n]);
-        sum = sum + (alpha < 1 ? alpha * c + (1 - alpha) * background(sampleY[n], cam.height) : c);
+        sum = sum + (alpha < 1 ? alpha * c + (1 - alpha) * backgroundOf(n) : c);
       }
       float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
       for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / spp);
     }
+  }
   job.cameraRays += n;
-  job.shadowRays += shadow.size();
+  job.shadowRays += lights;
 }
 
 void aovTile(Job &job, int x0, int y0, int x1, int y1) {

@@ -6,39 +6,12 @@
 
 namespace csgc::render {
 
-namespace {
-
-// Light strengths, chosen so a lit face of the default material stays below
-// white and a face in shadow keeps its shape from fill and ambient.
-constexpr double kKey = 0.85, kFill = 0.22, kSky = 0.16, kGround = 0.06;
-constexpr double kSpecular = 0.06, kShininess = 64;
-
-} // namespace
-
 Lighting lightingFor(const Camera &cam) {
   Lighting l;
   l.key = normalize((-0.45) * cam.right + 0.75 * cam.up + (-0.5) * cam.forward);
   l.fill = normalize(0.6 * cam.right + (-0.3) * cam.up + (-0.4) * cam.forward);
   l.sky = cam.up;
   return l;
-}
-
-Vec3 shadeSurface(const Lighting &light, const Vec3 &albedo, const Vec3 &n, const Vec3 &d,
-                  double lit) {
-  double key = std::max(0.0, dot(n, light.key)) * lit;
-  double fill = std::max(0.0, dot(n, light.fill));
-  double hemi = 0.5 + 0.5 * dot(n, light.sky);
-  double ambient = kGround + (kSky - kGround) * hemi;
-  double diffuse = kKey * key + kFill * fill + ambient;
-  double spec = 0;
-  if (key > 0) {
-    Vec3 h = normalize(light.key - d); // half vector between light and viewer
-    double c = std::max(0.0, dot(n, h)); // c^kShininess, kShininess = 2^6, by squaring
-    static_assert(kShininess == 64);
-    for (int k = 0; k < 6; ++k) c *= c;
-    spec = kSpecular * lit * c;
-  }
-  return {albedo[0] * diffuse + spec, albedo[1] * diffuse + spec, albedo[2] * diffuse + spec};
 }
 
 Vec3 background(double y, int height) {

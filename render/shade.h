@@ -23,6 +23,8 @@
 
 #include "render/camera.h"
 
+#include <algorithm>
+
 namespace csgc::render {
 
 struct Lighting {
@@ -36,8 +38,27 @@ Lighting lightingFor(const Camera &cam);
 // Linear colour of a surface point seen along view direction d (unit) with
 // outward normal n turned toward the viewer; `lit` is the key light's
 // visibility (0 in shadow, 1 lit).
-Vec3 shadeSurface(const Lighting &light, const Vec3 &albedo, const Vec3 &n, const Vec3 &d,
-                  double lit);
+// (Inline: the renderer calls it for every sample.)
+inline Vec3 shadeSurface(const Lighting &light, const Vec3 &albedo, const Vec3 &n, const Vec3 &d,
+                         double lit) {
+  // Light strengths, chosen so a lit face of the default material stays below
+  // white and a face in shadow keeps its shape from fill and ambient.
+  constexpr double kKey = 0.85, kFill = 0.22, kSky = 0.16, kGround = 0.06;
+  constexpr double kSpecular = 0.06;
+  double key = std::max(0.0, dot(n, light.key)) * lit;
+  double fill = std::max(0.0, dot(n, light.fill));
+  double hemi = 0.5 + 0.5 * dot(n, light.sky);
+  double ambient = kGround + (kSky - kGround) * hemi;
+  double diffuse = kKey * key + kFill * fill + ambient;
+  double spec = 0;
+  if (key > 0) {
+    Vec3 h = normalize(light.key - d); // half vector between light and viewer
+    double c = std::max(0.0, dot(n, h)); // c^64 (the shininess) by squaring
+    for (int k = 0; k < 6; ++k) c *= c;
+    spec = kSpecular * lit * c;
+  }
+  return {albedo[0] * diffuse + spec, albedo[1] * diffuse + spec, albedo[2] * diffuse + spec};
+}
 
 // Linear background colour at image row y (pixel units, 0 at the top).
 Vec3 background(double y, int height);

@@ -7,6 +7,7 @@
 #include <functional>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace csgc {
 
@@ -149,11 +150,42 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     const int base = static_cast<int>(bvh_.size());
     const int itemBase = static_cast<int>(bvhItems_.size());
     bvhItems_.insert(bvhItems_.end(), node.bvhItems.begin(), node.bvhItems.end());
+    for (size_t k = 0; k < node.bvhItems.size(); ++k) {
+      std::array<T, 6> box;
+      if (node.bvhFramed) {
+        for (int a = 0; a < 3; ++a) {
+          box[a] = roundDown<T>(node.bvhItemFrameBoxes[k].lo[a]);
+          box[3 + a] = roundUp<T>(node.bvhItemFrameBoxes[k].hi[a]);
+        }
+      } else {
+        std::copy(nodes_[node.bvhItems[k]].box, nodes_[node.bvhItems[k]].box + 6, box.begin());
+      }
+      bvhItemBoxes_.push_back(box);
+    }
+    if (node.bvhFramed) {
+      FrameT f;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          f.r[r][c] = static_cast<T>(node.bvhFrame[r][c]);
+          f.abs[r][c] = std::fabs(f.r[r][c]);
+        }
+      ir::Real h1 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const ir::Real c = (node.bounds.lo[k] + node.bounds.hi[k]) / 2;
+        f.c[k] = static_cast<T>(c);
+        // c's rounding to T moves the centre: grow h1 by it.
+        h1 += (node.bounds.hi[k] - node.bounds.lo[k]) / 2 + std::fabs(c - static_cast<ir::Real>(f.c[k]));
+      }
+      f.h1 = roundUp<T>(h1);
+      nodes_[i].frame = static_cast<int>(frames_.size());
+      frames_.push_back(f);
+    }
     for (const ir::BvhNode &b : node.bvh) {
       BvhNodeT bt{};
+      const ir::Box &box = node.bvhFramed ? b.frameBox : b.box;
       for (int k = 0; k < 3; ++k) {
-        bt.box[k] = roundDown<T>(b.box.lo[k]);
-        bt.box[3 + k] = roundUp<T>(b.box.hi[k]);
+        bt.box[k] = roundDown<T>(box.lo[k]);
+        bt.box[3 + k] = roundUp<T>(box.hi[k]);
       }
       bt.left = b.left < 0 ? -1 : base + b.left;
       bt.right = b.right < 0 ? -1 : base + b.right;
@@ -400,7 +432,35 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       bs.hits.push_back(c);
   };
 
-  const kernels::LineBoxes<T> &boxes = *line.boxes;
+  // A BVH in a frame: the line mapped into it (o' = R o, d' = R d, the same
+  // t), and every box widened per axis by a bound on the mapping's rounding
+  // at any t where the line is in the union's world box: 8 u (|R| |o| +
+  // tm |R| |d|), twice gamma(3) for the dot products plus u for R's own
+  // rounding to T, with |t| <= tm = (|o - c|_1 + h1) / |d|_inf there. The
+  // JIT (codegen.cpp, frameRay) widens by the same bound.
+  const NodeT &self = nodes_[i];
+  const bool framed = self.frame >= 0;
+  T fo[3], fd[3], finv[3], pad[3] = {0, 0, 0};
+  std::optional<kernels::LineBoxes<T>> frameBoxes;
+  if (framed) {
+    const T u = std::numeric_limits<T>::epsilon() / 2;
+    const FrameT &f = frames_[self.frame];
+    const T *o = line.o, *d = line.d;
+    const T tm = (std::fabs(o[0] - f.c[0]) + std::fabs(o[1] - f.c[1]) + std::fabs(o[2] - f.c[2]) + f.h1) /
+                 std::max({std::fabs(d[0]), std::fabs(d[1]), std::fabs(d[2])});
+    for (int k = 0; k < 3; ++k) {
+      fo[k] = f.r[k][0] * o[0] + f.r[k][1] * o[1] + f.r[k][2] * o[2];
+      fd[k] = f.r[k][0] * d[0] + f.r[k][1] * d[1] + f.r[k][2] * d[2];
+      finv[k] = T(1) / fd[k];
+      const T ao = f.abs[k][0] * std::fabs(o[0]) + f.abs[k][1] * std::fabs(o[1]) + f.abs[k][2] * std::fabs(o[2]);
+      const T ad = f.abs[k][0] * std::fabs(d[0]) + f.abs[k][1] * std::fabs(d[1]) + f.abs[k][2] * std::fabs(d[2]);
+      pad[k] = 8 * u * (ao + tm * ad);
+      if (!(pad[k] < kInf)) // NaN or inf (a zero direction): boxes of all space
+        pad[k] = kInf;
+    }
+    frameBoxes.emplace(fo, fd, finv);
+  }
+  const kernels::LineBoxes<T> &boxes = framed ? *frameBoxes : *line.boxes;
   // The traversal stack: depth-first, so it never holds more than the BVH's
   // depth plus one entries (one entry put aside is taken back at a time).
   using Entry = typename BvhScratch<T>::Entry;
@@ -416,6 +476,11 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   // A box the line meets within the window.
   auto meets = [&](const T box[6], T &near) __attribute__((always_inline)) {
     T far;
+    if (framed) {
+      const T wide[6] = {box[0] - pad[0], box[1] - pad[1], box[2] - pad[2],
+                         box[3] + pad[0], box[4] + pad[1], box[5] + pad[2]};
+      return boxes.interval(wide, near, far) && far >= line.wlo && near <= line.whi;
+    }
     return boxes.interval(box, near, far) && far >= line.wlo && near <= line.whi;
   };
   T tNear;
@@ -469,7 +534,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
         // The item's own box decides too (outside the window: skipped; past
         // the crossing: put aside like a BVH node, encoded as -(k + 1)).
         T n;
-        if (!meets(nodes_[bvhItems_[k]].box, n))
+        if (!meets(bvhItemBoxes_[k].data(), n))
           continue;
         if (prune && pruned(n)) {
           bs.aside.push_back({-k - 1, n});

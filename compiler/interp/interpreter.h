@@ -11,6 +11,7 @@
 #include "runtime/kernels/bvh.h"
 #include "runtime/kernels/kernels.h"
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -65,6 +66,13 @@ private:
     int offset; // of its spans in the scratch buffer
     int bvhRoot = -1; // in bvh_, for a union evaluated through its BVH
     int bvhDepth = 0; // its levels
+    int frame = -1;   // in frames_: its BVH's boxes are in that frame
+  };
+  // A BVH frame (ir::Node::bvhFrame) in T, its entries' magnitudes, and the
+  // union's world box as centre c and |half extents|_1 h1 (rounded up).
+  struct FrameT {
+    T r[3][3], abs[3][3];
+    T c[3], h1;
   };
   struct BvhNodeT {
     T box[6]; // lo, then hi (rounded outward)
@@ -117,6 +125,8 @@ private:
   std::vector<int> nodeCap_; // spans a node can produce (capacity of its slot)
   std::vector<BvhNodeT> bvh_;  // every BVH union's nodes
   std::vector<int> bvhItems_;  // node indices, by BVH leaf
+  std::vector<std::array<T, 6>> bvhItemBoxes_; // their boxes (in the BVH's frame, if any)
+  std::vector<FrameT> frames_;
   std::vector<char> deferred_; // a child of a BVH union: evaluated by its parent
   // The nodes each evaluation step runs, in order: owned_[ownedBegin_[0],
   // ownedBegin_[1]) at the top level, owned_[ownedBegin_[c + 1],

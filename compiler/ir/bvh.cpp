@@ -174,11 +174,150 @@ void buildBvh(const std::vector<Box> &boxes, std::vector<BvhNode> &bvh, std::vec
   Builder(boxes, bvh, items).build(0, 0, static_cast<int>(boxes.size()));
 }
 
+namespace {
+
+using Frame = std::array<Vec3, 3>;
+
+Real dot3(const Vec3 &a, const Vec3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+Vec3 unit(const Vec3 &v) {
+  const Real len = std::sqrt(dot3(v, v));
+  return {v[0] / len, v[1] / len, v[2] / len};
+}
+
+// Slack for the long double arithmetic of frame boxes, relative to the size
+// of what is bounded: far above its rounding, far below any tolerance.
+constexpr Real kFramePad = 1e-15L;
+
+// Normals this close (in cosine, or per component) count as orthogonal or as
+// a frame's axis: exported models round their rotations (OpenSCAD writes
+// 6 digits, so a turned cube's faces are orthogonal to ~1e-6 only). Only the
+// tightness of the boxes depends on it: frameBoxOf's bounds hold for any
+// normal it matches.
+constexpr Real kNear = 1e-4L;
+
+// A frame from a child that is a turned box: three mutually orthogonal
+// half-space normals of an unmapped leaf, made orthonormal. false when the
+// child has none, or when they are the axes (the world boxes are as tight).
+bool frameOf(const Scene &scene, const Node &child, Frame &f) {
+  if (child.kind != NodeKind::Leaf)
+    return false;
+  const Leaf &leaf = scene.leaves[child.leaf];
+  if (leaf.mapped)
+    return false;
+  std::vector<Vec3> normals;
+  for (const Part &p : leaf.parts)
+    if (p.kind == PartKind::HalfSpace)
+      normals.push_back(p.a);
+  const size_t n = normals.size();
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      if (std::fabs(dot3(normals[i], normals[j])) > kNear)
+        continue;
+      for (size_t k = j + 1; k < n; ++k) {
+        if (std::fabs(dot3(normals[i], normals[k])) > kNear ||
+            std::fabs(dot3(normals[j], normals[k])) > kNear)
+          continue;
+        f[0] = unit(normals[i]);
+        const Real c = dot3(normals[j], f[0]);
+        f[1] = unit({normals[j][0] - c * f[0][0], normals[j][1] - c * f[0][1], normals[j][2] - c * f[0][2]});
+        f[2] = {f[0][1] * f[1][2] - f[0][2] * f[1][1], f[0][2] * f[1][0] - f[0][0] * f[1][2],
+                f[0][0] * f[1][1] - f[0][1] * f[1][0]};
+        bool axes = true;
+        for (const Vec3 &row : f)
+          axes = axes && std::max({std::fabs(row[0]), std::fabs(row[1]), std::fabs(row[2])}) > 1 - kNear;
+        return !axes;
+      }
+    }
+  return false;
+}
+
+// The largest |coordinate| of a bounded box.
+Real magnitude(const Box &b) {
+  Real m = 0;
+  for (int k = 0; k < 3; ++k)
+    m = std::max({m, std::fabs(b.lo[k]), std::fabs(b.hi[k])});
+  return m;
+}
+
+// A bounded world box seen in frame coordinates: its eight corners mapped.
+Box frameBoxOfBox(const Frame &f, const Box &b) {
+  Box out;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p{(c & 1) ? b.hi[0] : b.lo[0], (c & 2) ? b.hi[1] : b.lo[1], (c & 4) ? b.hi[2] : b.lo[2]};
+    for (int k = 0; k < 3; ++k) {
+      const Real y = dot3(f[k], p);
+      out.lo[k] = std::min(out.lo[k], y);
+      out.hi[k] = std::max(out.hi[k], y);
+    }
+  }
+  const Real pad = kFramePad * magnitude(b);
+  for (int k = 0; k < 3; ++k) {
+    out.lo[k] -= pad;
+    out.hi[k] += pad;
+  }
+  return out;
+}
+
+// A conservative box of the child in frame coordinates: its world box's
+// corners, tightened for an unmapped leaf by its parts. A sphere bounds each
+// frame axis by centre +- radius; a half-space a.x <= s whose normal is
+// within kNear of +-row k bounds y_k = row_k.x by s + |a -+ row_k|_1 M, with
+// M the largest |coordinate| of the leaf's world box.
+Box frameBoxOf(const Scene &scene, const Node &child, const Frame &f) {
+  Box out = frameBoxOfBox(f, child.bounds);
+  if (child.kind != NodeKind::Leaf || scene.leaves[child.leaf].mapped)
+    return out;
+  const Real m = magnitude(child.bounds);
+  for (const Part &p : scene.leaves[child.leaf].parts) {
+    if (p.kind == PartKind::Sphere) {
+      for (int k = 0; k < 3; ++k) {
+        const Real c = dot3(f[k], p.a), pad = kFramePad * (std::fabs(c) + p.s);
+        out.lo[k] = std::max(out.lo[k], c - p.s - pad);
+        out.hi[k] = std::min(out.hi[k], c + p.s + pad);
+      }
+      continue;
+    }
+    if (p.kind != PartKind::HalfSpace)
+      continue;
+    for (int k = 0; k < 3; ++k)
+      for (int sign = -1; sign <= 1; sign += 2) {
+        Real off = 0, worst = 0;
+        for (int i = 0; i < 3; ++i) {
+          const Real delta = std::fabs(p.a[i] - sign * f[k][i]);
+          off += delta;
+          worst = std::max(worst, delta);
+        }
+        if (worst > kNear)
+          continue;
+        const Real bound = p.s + off * m, pad = kFramePad * (std::fabs(p.s) + m);
+        if (sign > 0)
+          out.hi[k] = std::min(out.hi[k], bound + pad);
+        else
+          out.lo[k] = std::max(out.lo[k], -bound - pad);
+      }
+  }
+  return out;
+}
+
+Real area(const Box &b) {
+  const Real dx = b.hi[0] - b.lo[0], dy = b.hi[1] - b.lo[1], dz = b.hi[2] - b.lo[2];
+  return 2 * (dx * dy + dy * dz + dz * dx);
+}
+
+// A frame pays when the children's frame boxes have well under the surface
+// area (the chance a line meets them) of their world boxes.
+constexpr Real kFrameAreaRatio = 0.7L;
+
+} // namespace
+
 void buildBvhs(Scene &scene, int minChildren) {
-  std::vector<Box> boxes;
+  std::vector<Box> boxes, frameBoxes;
   for (Node &node : scene.nodes) {
     node.bvh.clear();
     node.bvhItems.clear();
+    node.bvhFramed = false;
+    node.bvhItemFrameBoxes.clear();
     if (node.kind != NodeKind::Union || static_cast<int>(node.children.size()) < minChildren)
       continue;
     boxes.clear();
@@ -190,11 +329,49 @@ void buildBvhs(Scene &scene, int minChildren) {
     }
     if (!bounded)
       continue;
+    Frame frame;
+    bool framed = false;
+    for (int c : node.children)
+      if (frameOf(scene, scene.nodes[c], frame)) {
+        framed = true;
+        break;
+      }
+    if (framed) {
+      frameBoxes.clear();
+      Real worldArea = 0, frameArea = 0;
+      for (size_t i = 0; i < node.children.size(); ++i) {
+        frameBoxes.push_back(frameBoxOf(scene, scene.nodes[node.children[i]], frame));
+        worldArea += area(boxes[i]);
+        frameArea += area(frameBoxes.back());
+      }
+      framed = frameArea < kFrameAreaRatio * worldArea;
+    }
     std::vector<int> order;
-    buildBvh(boxes, node.bvh, order);
+    buildBvh(framed ? frameBoxes : boxes, node.bvh, order);
     node.bvhItems.reserve(order.size());
     for (int i : order)
       node.bvhItems.push_back(node.children[i]);
+    if (!framed)
+      continue;
+    node.bvhFramed = true;
+    node.bvhFrame = frame;
+    for (int i : order)
+      node.bvhItemFrameBoxes.push_back(frameBoxes[i]);
+    // The builder's boxes are the frame boxes; the world boxes of the same
+    // tree, bottom-up (children follow their parents in the array).
+    for (int b = static_cast<int>(node.bvh.size()) - 1; b >= 0; --b) {
+      BvhNode &bn = node.bvh[b];
+      bn.frameBox = bn.box;
+      Box world;
+      if (bn.count > 0) {
+        for (int k = bn.first; k < bn.first + bn.count; ++k)
+          world.include(boxes[order[k]]);
+      } else {
+        world = node.bvh[bn.left].box;
+        world.include(node.bvh[bn.right].box);
+      }
+      bn.box = world;
+    }
   }
 }
 

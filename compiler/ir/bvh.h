@@ -5,6 +5,16 @@
 // boxes the line meets, nearest first. The hierarchy lives in the IR
 // (ir::Node::bvh, ir::Node::bvhItems) so that every backend reads the same
 // one; lowering builds it after flattening.
+//
+// Children that are boxes turned the same way (OpenSCAD's Menger sponge is
+// 220 bars under one rotation) have world boxes far larger than themselves,
+// all overlapping. Such a union gets its BVH in the bars' frame: an
+// orthonormal R from one child's face normals, each child bounded there
+// (Node::bvhItemFrameBoxes, BvhNode::frameBox) when that cuts the children's
+// total box area below 0.7 of their world boxes'. A backend maps the line
+// into the frame once per union (o' = R o, d' = R d: the same t) and widens
+// the boxes by a bound on that mapping's rounding. BvhNode::box stays the
+// world box of the same tree, for backends that test world boxes.
 #pragma once
 
 #include "compiler/ir/scene_ir.h"

@@ -99,7 +99,8 @@ enum class NodeKind {
 // inner node has two sub-nodes; a leaf (count > 0) holds the union children
 // Node::bvhItems[first, first + count).
 struct BvhNode {
-  Box box;
+  Box box;      // world space
+  Box frameBox; // in the union's BVH frame (Node::bvhFramed); else unused
   int left = -1, right = -1; // indices in Node::bvh
   int first = 0, count = 0;
 };
@@ -114,6 +115,13 @@ struct Node {
   // bvh[0]; empty when none) and the children in BVH-leaf order.
   std::vector<BvhNode> bvh;
   std::vector<int> bvhItems;
+  // A union whose children are boxes turned the same way (a rotated sponge)
+  // has its BVH built in their frame y = bvhFrame x (rows orthonormal):
+  // BvhNode::frameBox and bvhItemFrameBoxes (by bvhItems) bound the
+  // children there, far tighter than world boxes of turned bars.
+  bool bvhFramed = false;
+  std::array<Vec3, 3> bvhFrame{};
+  std::vector<Box> bvhItemFrameBoxes;
 };
 
 struct Scene {

@@ -21,6 +21,7 @@
 #include <functional>
 #include <cfloat>
 #include <limits>
+#include <optional>
 
 namespace csgc::embedded {
 extern const unsigned char kKernelsBitcode_off[];
@@ -510,13 +511,65 @@ private:
     Value *acc, *tmp, *count; // stack slots: two span buffers (ping-pong) and the count
   };
 
+  // The line in a BVH's frame (ir::Node::bvhFrame), for o, d of the current
+  // width: o' = R o, d' = R d, 1 / d', and per axis the widening of the
+  // frame boxes, exactly the interpreter's (evalBvhUnion): 8 u (|R| |o| +
+  // tm |R| |d|) with tm = (|o - c|_1 + h1) / |d|_inf, all space when that is
+  // not finite.
+  struct FrameLine {
+    Value *o[3], *d[3], *inv[3], *pad[3];
+  };
+  FrameLine frameLine(const ir::Node &n, Value *const o[3], Value *const d[3]) {
+    FrameLine f;
+    auto fabs = [&](Value *v) { return B.CreateUnaryIntrinsic(Intrinsic::fabs, v); };
+    auto rT = [&](ir::Real v) { return f32 ? double(static_cast<float>(v)) : double(static_cast<double>(v)); };
+    ir::Real h1 = 0;
+    Value *dist = nullptr, *dmax = nullptr;
+    for (int k = 0; k < 3; ++k) {
+      const ir::Real c = (n.bounds.lo[k] + n.bounds.hi[k]) / 2;
+      h1 += (n.bounds.hi[k] - n.bounds.lo[k]) / 2 + std::fabs(c - static_cast<ir::Real>(rT(c)));
+      Value *e = fabs(B.CreateFSub(o[k], splat(rT(c))));
+      dist = dist ? B.CreateFAdd(dist, e) : e;
+      dmax = dmax ? vmax(dmax, fabs(d[k])) : fabs(d[k]);
+    }
+    const double h1T = f32 ? boundUp<float>(h1) : boundUp<double>(h1);
+    Value *tm = B.CreateFDiv(B.CreateFAdd(dist, splat(h1T)), dmax);
+    const double u = f32 ? FLT_EPSILON / 2 : DBL_EPSILON / 2;
+    for (int k = 0; k < 3; ++k) {
+      Value *po = nullptr, *pd = nullptr, *ao = nullptr, *ad = nullptr;
+      for (int j = 0; j < 3; ++j) { // the interpreter's order: ((r0 x0 + r1 x1) + r2 x2)
+        const double r = rT(n.bvhFrame[k][j]), ar = std::fabs(r);
+        Value *mo = B.CreateFMul(splat(r), o[j]), *md = B.CreateFMul(splat(r), d[j]);
+        Value *mao = B.CreateFMul(splat(ar), fabs(o[j])), *mad = B.CreateFMul(splat(ar), fabs(d[j]));
+        po = po ? B.CreateFAdd(po, mo) : mo;
+        pd = pd ? B.CreateFAdd(pd, md) : md;
+        ao = ao ? B.CreateFAdd(ao, mao) : mao;
+        ad = ad ? B.CreateFAdd(ad, mad) : mad;
+      }
+      f.o[k] = po;
+      f.d[k] = pd;
+      f.inv[k] = B.CreateFDiv(splat(1), pd);
+      Value *pad = B.CreateFMul(splat(8 * u), B.CreateFAdd(ao, B.CreateFMul(tm, ad)));
+      f.pad[k] = B.CreateSelect(B.CreateFCmpOLT(pad, splat(INFINITY)), pad, splat(INFINITY));
+    }
+    return f;
+  }
+
+  // The box a BVH node is tested by: its frame box in a framed BVH.
+  static const ir::Box &walkBox(const ir::Node &n, const ir::BvhNode &bn) {
+    return n.bvhFramed ? bn.frameBox : bn.box;
+  }
+
   Value *bvhUnion(const ir::Node &n, Value *dest, const ir::Box *covered) {
     const int cap = capacity[&n - S.nodes.data()];
     Accumulator a{stackArray(ptr, 1, "acc"), stackArray(ptr, 1, "acc.tmp"), stackArray(i32, 1, "acc.count")};
     B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.acc);
     B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.tmp);
     B.CreateStore(int32(0), a.count);
-    bvhNode(n, 0, covered, a);
+    std::optional<FrameLine> frame; // eval_lane reads the batch's masks instead
+    if (n.bvhFramed && scalarEval)
+      frame = frameLine(n, ray, dir);
+    bvhNode(n, 0, covered, nullptr, frame ? &*frame : nullptr, a);
     Value *count = B.CreateLoad(i32, a.count);
     const uint64_t spanBytes = M.getDataLayout().getTypeAllocSize(spanTy);
     Value *bytes = B.CreateMul(B.CreateZExt(count, B.getInt64Ty()), B.getInt64(spanBytes));
@@ -524,19 +577,27 @@ private:
     return count;
   }
 
-  void bvhNode(const ir::Node &n, int b, const ir::Box *covered, const Accumulator &a) {
+  // `covered` is the world box tested above; in a framed BVH the walk's own
+  // boxes are frame boxes, with `frameCovered` the one tested above (world
+  // and frame boxes are never compared), and the children keep `covered`.
+  void bvhNode(const ir::Node &n, int b, const ir::Box *covered, const ir::Box *frameCovered,
+               const FrameLine *frame, const Accumulator &a) {
     const ir::BvhNode &bn = n.bvh[b];
+    const ir::Box &box = walkBox(n, bn);
+    const ir::Box *&above = n.bvhFramed ? frameCovered : covered;
     BasicBlock *join = nullptr;
-    if (testsBvhBox(bn.box, covered)) {
+    if (testsBvhBox(box, above)) {
       BasicBlock *inside = BasicBlock::Create(C, "bvh.hit", F);
       join = BasicBlock::Create(C, "bvh.join", F);
-      B.CreateCondBr(missesBox(bn.box), join, inside);
+      Value *misses = frame && scalarEval ? B.CreateNot(boxHitMask(box, frame->o, frame->d, frame->inv, frame->pad))
+                                          : missesBox(box);
+      B.CreateCondBr(misses, join, inside);
       B.SetInsertPoint(inside);
-      covered = &bn.box;
+      above = &box;
     }
     if (bn.count == 0) {
-      bvhNode(n, bn.left, covered, a);
-      bvhNode(n, bn.right, covered, a);
+      bvhNode(n, bn.left, covered, frameCovered, frame, a);
+      bvhNode(n, bn.right, covered, frameCovered, frame, a);
     }
     for (int item = bn.first; item < bn.first + bn.count; ++item) {
       const int c = n.bvhItems[item];
@@ -609,12 +670,18 @@ private:
 
   // The lanes whose line meets the box: kernels::lineMissesBox (with inv) on w lanes,
   // branch-free (a zero direction component is decided by the origin).
-  Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3]) {
+  // With `pad`, the box is widened by pad[k] on both sides of axis k.
+  Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3],
+                    Value *const *pad = nullptr) {
     const double inf = INFINITY;
     Value *tNear = splat(-inf), *tFar = splat(inf);
     Value *outside = nullptr;
     for (int k = 0; k < 3; ++k) {
       Value *lo = splat(boxLo(box, k)), *hi = splat(boxHi(box, k));
+      if (pad) {
+        lo = B.CreateFSub(lo, pad[k]);
+        hi = B.CreateFAdd(hi, pad[k]);
+      }
       Value *zero = B.CreateFCmpOEQ(d[k], splat(0));
       Value *out = B.CreateAnd(zero, B.CreateOr(B.CreateFCmpOLT(o[k], lo), B.CreateFCmpOGT(o[k], hi)));
       outside = outside ? B.CreateOr(outside, out) : out;
@@ -689,8 +756,8 @@ private:
   // and continues in a block that no lane-free batch enters; returns the
   // join block the caller closes the box's subtree with.
   BasicBlock *enterBoxLanes(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3],
-                            Value *&parent) {
-    Value *lanes = boxHitMask(box, o, d, inv);
+                            Value *&parent, Value *const *pad = nullptr) {
+    Value *lanes = boxHitMask(box, o, d, inv, pad);
     if (parent)
       lanes = B.CreateAnd(lanes, parent);
     Value *word = maskWord(lanes);
@@ -719,8 +786,12 @@ private:
     }
     if (n.kind == ir::NodeKind::Leaf)
       prepareLeaf(S.leaves[n.leaf], rayO, rayD);
-    if (unrollsBvh(n))
-      prepareBvh(n, 0, below, parent, rayO, rayD, o, d, inv);
+    if (unrollsBvh(n)) {
+      std::optional<FrameLine> frame;
+      if (n.bvhFramed)
+        frame = frameLine(n, o, d);
+      prepareBvh(n, 0, below, nullptr, frame ? &*frame : nullptr, parent, rayO, rayD, o, d, inv);
+    }
     else
       for (int c : n.children)
         prepareNode(c, below, parent, rayO, rayD, o, d, inv);
@@ -736,17 +807,22 @@ private:
   }
 
   // The masks and leaves of bvhNode()'s walk, for the batch.
-  void prepareBvh(const ir::Node &n, int b, const ir::Box *covered, Value *parent, Value *rayO, Value *rayD,
-                  Value *const o[3], Value *const d[3], Value *const inv[3]) {
+  // bvhNode's walk (same boxes, same order) for the batch.
+  void prepareBvh(const ir::Node &n, int b, const ir::Box *covered, const ir::Box *frameCovered,
+                  const FrameLine *frame, Value *parent, Value *rayO, Value *rayD, Value *const o[3],
+                  Value *const d[3], Value *const inv[3]) {
     const ir::BvhNode &bn = n.bvh[b];
+    const ir::Box &box = walkBox(n, bn);
+    const ir::Box *&above = n.bvhFramed ? frameCovered : covered;
     BasicBlock *join = nullptr;
-    if (testsBvhBox(bn.box, covered)) {
-      join = enterBoxLanes(bn.box, o, d, inv, parent);
-      covered = &bn.box;
+    if (testsBvhBox(box, above)) {
+      join = frame ? enterBoxLanes(box, frame->o, frame->d, frame->inv, parent, frame->pad)
+                   : enterBoxLanes(box, o, d, inv, parent);
+      above = &box;
     }
     if (bn.count == 0) {
-      prepareBvh(n, bn.left, covered, parent, rayO, rayD, o, d, inv);
-      prepareBvh(n, bn.right, covered, parent, rayO, rayD, o, d, inv);
+      prepareBvh(n, bn.left, covered, frameCovered, frame, parent, rayO, rayD, o, d, inv);
+      prepareBvh(n, bn.right, covered, frameCovered, frame, parent, rayO, rayD, o, d, inv);
     }
     for (int k = bn.first; k < bn.first + bn.count; ++k)
       prepareNode(n.bvhItems[k], covered, parent, rayO, rayD, o, d, inv);
@@ -756,15 +832,18 @@ private:
     }
   }
 
-  void countBvh(const ir::Node &n, int b, const ir::Box *covered, int &tests, int &leaves) const {
+  void countBvh(const ir::Node &n, int b, const ir::Box *covered, const ir::Box *frameCovered, int &tests,
+                int &leaves) const {
     const ir::BvhNode &bn = n.bvh[b];
-    if (testsBvhBox(bn.box, covered)) {
+    const ir::Box &box = walkBox(n, bn);
+    const ir::Box *&above = n.bvhFramed ? frameCovered : covered;
+    if (testsBvhBox(box, above)) {
       ++tests;
-      covered = &bn.box;
+      above = &box;
     }
     if (bn.count == 0) {
-      countBvh(n, bn.left, covered, tests, leaves);
-      countBvh(n, bn.right, covered, tests, leaves);
+      countBvh(n, bn.left, covered, frameCovered, tests, leaves);
+      countBvh(n, bn.right, covered, frameCovered, tests, leaves);
     }
     for (int k = bn.first; k < bn.first + bn.count; ++k)
       countBatch(n.bvhItems[k], covered, tests, leaves);
@@ -778,7 +857,7 @@ private:
     tests += tested ? 1 : 0;
     leaves += n.kind == ir::NodeKind::Leaf ? 1 : 0;
     if (unrollsBvh(n)) {
-      countBvh(n, 0, tested ? &n.bounds : covered, tests, leaves);
+      countBvh(n, 0, tested ? &n.bounds : covered, nullptr, tests, leaves);
       return;
     }
     for (int c : n.children)

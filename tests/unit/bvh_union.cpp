@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -199,19 +200,39 @@ namespace {
 // A sponge-like solid: a box minus a union of many bars and balls (its BVH
 // sits below the root, so the interpreter's first crossing looks through a
 // window first), then minus a half-space, with an intersection on the spine.
-ir::Scene randomSponge(unsigned seed, bool withBvh) {
+// A turn as OpenSCAD exports one: rotations about x, y and z (20, 35 and 50
+// degrees) with the matrix entries rounded to 6 digits, so the faces of a
+// turned box are orthogonal only to ~1e-6.
+Affine exportedTurn() {
+  const Real k = 3.14159265358979323846264338327950288L / 180;
+  const Real ax = 20 * k, ay = 35 * k;
+  const Affine rx{{{1, 0, 0, 0}, {0, std::cos(ax), -std::sin(ax), 0}, {0, std::sin(ax), std::cos(ax), 0}}};
+  const Affine ry{{{std::cos(ay), 0, std::sin(ay), 0}, {0, 1, 0, 0}, {-std::sin(ay), 0, std::cos(ay), 0}}};
+  Affine m = ir::compose(rotationZ(50), ir::compose(ry, rx));
+  for (auto &row : m)
+    for (Real &v : row)
+      v = std::round(v * 1e6L) / 1e6L;
+  return m;
+}
+
+ir::Scene randomSponge(unsigned seed, bool withBvh, bool turned = false) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> pos(-1, 1), thin(0.03, 0.12);
   SceneBuilder b;
-  int body = b.intersect({b.box({-1, -1, -1}, {1, 1, 1}), b.sphere({0, 0, 0}, 1.6)});
+  const Affine turn = exportedTurn();
+  // Boxes folded through the turn (as lowering folds a multmatrix), balls
+  // moved by it.
+  auto box = [&](Vec3 lo, Vec3 hi) { return turned ? b.folded(b.box(lo, hi), turn) : b.box(lo, hi); };
+  auto ball = [&](Vec3 c, Real r) { return b.sphere(turned ? ir::applyPoint(turn, c) : c, r); };
+  int body = b.intersect({box({-1, -1, -1}, {1, 1, 1}), ball({0, 0, 0}, 1.6)});
   std::vector<int> cutters{body};
   for (int i = 0; i < 60; ++i) {
     double c1 = pos(rng), c2 = pos(rng), h = thin(rng);
     switch (i % 4) {
-    case 0: cutters.push_back(b.box({-1.2, c1 - h, c2 - h}, {1.2, c1 + h, c2 + h})); break;
-    case 1: cutters.push_back(b.box({c1 - h, -1.2, c2 - h}, {c1 + h, 1.2, c2 + h})); break;
-    case 2: cutters.push_back(b.box({c1 - h, c2 - h, -1.2}, {c1 + h, c2 + h, 1.2})); break;
-    default: cutters.push_back(b.sphere({c1, c2, pos(rng)}, 3 * h)); break;
+    case 0: cutters.push_back(box({-1.2, c1 - h, c2 - h}, {1.2, c1 + h, c2 + h})); break;
+    case 1: cutters.push_back(box({c1 - h, -1.2, c2 - h}, {c1 + h, 1.2, c2 + h})); break;
+    case 2: cutters.push_back(box({c1 - h, c2 - h, -1.2}, {c1 + h, c2 + h, 1.2})); break;
+    default: cutters.push_back(ball({c1, c2, pos(rng)}, 3 * h)); break;
     }
   }
   std::vector<int> bars(cutters.begin() + 1, cutters.end());
@@ -221,6 +242,21 @@ ir::Scene randomSponge(unsigned seed, bool withBvh) {
   if (withBvh)
     ir::buildBvhs(s);
   return s;
+}
+
+// phi and hit of the two interpreters agree bit for bit; returns phi.
+template <class T>
+T requireSameFirstCrossing(const Interpreter<T> &plain, const Interpreter<T> &fast, const T o[3], const T d[3],
+                           T tmin) {
+  const T pa = plain.phi(o, d, tmin), pb = fast.phi(o, d, tmin);
+  REQUIRE(pa == pb);
+  const RayHit<T> ha = plain.hit(o, d, tmin), hb = fast.hit(o, d, tmin);
+  REQUIRE(ha.t == hb.t);
+  REQUIRE(ha.leaf == hb.leaf);
+  REQUIRE(ha.entering == hb.entering);
+  for (int k = 0; k < 3; ++k)
+    REQUIRE(ha.normal[k] == hb.normal[k]);
+  return pa;
 }
 
 } // namespace
@@ -248,15 +284,8 @@ TEMPLATE_TEST_CASE("bvh: a difference's first crossing through a window matches 
       if (r % 7 == 0)
         d[0] = 1, d[1] = 0, d[2] = 0;
       T tmin = r % 3 == 0 ? T(0) : static_cast<T>(u(rng));
-      T pa = plain.phi(o, d, tmin), pb = fast.phi(o, d, tmin);
       INFO("ray " << r);
-      REQUIRE(pa == pb);
-      RayHit<T> ha = plain.hit(o, d, tmin), hb = fast.hit(o, d, tmin);
-      REQUIRE(ha.t == hb.t);
-      REQUIRE(ha.leaf == hb.leaf);
-      REQUIRE(ha.entering == hb.entering);
-      for (int k = 0; k < 3; ++k)
-        REQUIRE(ha.normal[k] == hb.normal[k]);
+      const T pa = requireSameFirstCrossing(plain, fast, o, d, tmin);
       if (std::isfinite(pa)) {
         ++hits;
         // Past the first window (1/64 of the extent from the entry into the
@@ -271,6 +300,127 @@ TEMPLATE_TEST_CASE("bvh: a difference's first crossing through a window matches 
     CHECK(hits > 800);
     CHECK(deep > 100);
   }
+}
+
+TEMPLATE_TEST_CASE("bvh: a union of turned boxes gets a BVH in their frame, with the plain fold's answers",
+                   "[bvh]", float, double) {
+  using T = TestType;
+  for (unsigned seed : {6u, 7u}) {
+    ir::Scene withBvh = randomSponge(seed, true, true);
+    const ir::Node *cut = nullptr;
+    for (const ir::Node &n : withBvh.nodes)
+      if (!n.bvh.empty())
+        cut = &n;
+    REQUIRE(cut);
+    REQUIRE(cut->bvhFramed);
+    REQUIRE(cut->bvhItemFrameBoxes.size() == cut->bvhItems.size());
+    // The frame's rows are the turn's columns (a box's face normals), up to
+    // sign and order, orthonormal.
+    const Affine turn = exportedTurn();
+    for (const Vec3 &row : cut->bvhFrame) {
+      CHECK(std::fabs(ir::length(row) - 1) < 1e-15L);
+      Real best = 0;
+      for (int c = 0; c < 3; ++c)
+        best = std::max(best, std::fabs(row[0] * turn[0][c] + row[1] * turn[1][c] + row[2] * turn[2][c]));
+      CHECK(best > 1 - 1e-5L);
+    }
+    // Every child lies in its frame box: its world box's corners do, and a
+    // turned bar's frame box is nearly its own size (far tighter than its
+    // world box).
+    Real frameArea = 0, worldArea = 0;
+    for (size_t k = 0; k < cut->bvhItems.size(); ++k) {
+      const ir::Box &fb = cut->bvhItemFrameBoxes[k], &wb = withBvh.nodes[cut->bvhItems[k]].bounds;
+      auto area = [](const ir::Box &b) {
+        Real x = b.hi[0] - b.lo[0], y = b.hi[1] - b.lo[1], z = b.hi[2] - b.lo[2];
+        return 2 * (x * y + y * z + z * x);
+      };
+      frameArea += area(fb);
+      worldArea += area(wb);
+    }
+    CHECK(frameArea < 0.7L * worldArea);
+
+    Interpreter<T> plain(randomSponge(seed, false, true));
+    Interpreter<T> fast(withBvh);
+    std::mt19937 rng(seed * 37);
+    std::uniform_real_distribution<double> u(-1, 1), far(-4, 4);
+    int hits = 0;
+    for (int r = 0; r < 4000; ++r) {
+      T o[3], d[3];
+      for (int k = 0; k < 3; ++k) {
+        o[k] = static_cast<T>(r % 2 ? far(rng) : u(rng));
+        d[k] = static_cast<T>(u(rng));
+      }
+      if (r % 7 == 0) // along a turned axis (the frame's direction components all nonzero)
+        for (int k = 0; k < 3; ++k)
+          d[k] = static_cast<T>(turn[k][r % 3]);
+      if (r % 11 == 0) // along a world axis (zero direction components)
+        d[0] = 0, d[1] = 1, d[2] = 0;
+      T tmin = r % 3 == 0 ? T(0) : static_cast<T>(u(rng));
+      INFO("ray " << r);
+      const T pa = requireSameFirstCrossing(plain, fast, o, d, tmin);
+      std::vector<RayHit<T>> ca, cb;
+      plain.crossings(o, d, tmin, ca);
+      fast.crossings(o, d, tmin, cb);
+      REQUIRE(ca.size() == cb.size());
+      for (size_t k = 0; k < ca.size(); ++k)
+        REQUIRE(ca[k].t == cb[k].t);
+      hits += std::isfinite(pa);
+    }
+    CHECK(hits > 1000);
+
+    // Rays from far away (where mapping the origin into the frame rounds
+    // most) aimed at the turned bars' corners, give or take a little: the
+    // widened frame boxes must not cull a bar such a ray grazes.
+    std::vector<std::array<Real, 3>> corners;
+    for (const ir::Leaf &leaf : withBvh.leaves) {
+      if (leaf.kindName != "cube" || leaf.parts.size() != 6)
+        continue;
+      for (int c = 0; c < 8; ++c) { // planes 0/1, 2/3, 4/5 are the slabs' sides
+        const ir::Part &p0 = leaf.parts[c & 1], &p1 = leaf.parts[2 + ((c >> 1) & 1)],
+                       &p2 = leaf.parts[4 + ((c >> 2) & 1)];
+        auto det = [](const Vec3 &a, const Vec3 &b, const Vec3 &c3) {
+          return a[0] * (b[1] * c3[2] - b[2] * c3[1]) - a[1] * (b[0] * c3[2] - b[2] * c3[0]) +
+                 a[2] * (b[0] * c3[1] - b[1] * c3[0]);
+        };
+        const Real dd = det(p0.a, p1.a, p2.a);
+        std::array<Real, 3> x;
+        for (int k = 0; k < 3; ++k) { // Cramer's rule on the three planes
+          Vec3 c0{p0.a[0], p1.a[0], p2.a[0]}, c1{p0.a[1], p1.a[1], p2.a[1]}, c2{p0.a[2], p1.a[2], p2.a[2]};
+          const Vec3 rhs{p0.s, p1.s, p2.s};
+          (k == 0 ? c0 : k == 1 ? c1 : c2) = rhs;
+          x[k] = det(c0, c1, c2) / dd;
+        }
+        corners.push_back(x);
+      }
+    }
+    REQUIRE(corners.size() > 100);
+    std::uniform_real_distribution<double> jitter(-1e-5, 1e-5), dist(30, 300);
+    int grazing = 0;
+    for (size_t r = 0; r < 3 * corners.size(); ++r) {
+      const auto &c = corners[r % corners.size()];
+      Real dir[3] = {u(rng), u(rng), u(rng)};
+      const Real len = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]), away = dist(rng);
+      T o[3], d[3];
+      for (int k = 0; k < 3; ++k) {
+        o[k] = static_cast<T>(c[k] + away * dir[k] / len);
+        d[k] = static_cast<T>(c[k] + jitter(rng) - static_cast<Real>(o[k]));
+      }
+      INFO("corner ray " << r);
+      T pa = plain.phi(o, d, T(0)), pb = fast.phi(o, d, T(0));
+      REQUIRE(pa == pb);
+      RayHit<T> ha = plain.hit(o, d, T(0)), hb = fast.hit(o, d, T(0));
+      REQUIRE(ha.leaf == hb.leaf);
+      REQUIRE(ha.t == hb.t);
+      grazing += std::isfinite(pa);
+    }
+    CHECK(grazing > 100);
+  }
+}
+
+TEST_CASE("bvh: unions of axis-aligned boxes or of balls keep world boxes", "[bvh]") {
+  ir::Scene s = randomSponge(4, true, false);
+  for (const ir::Node &n : s.nodes)
+    CHECK(!n.bvhFramed);
 }
 
 TEST_CASE("bvh: lowering groups a difference's subtracted children", "[bvh]") {

@@ -131,6 +131,15 @@ TEST_CASE("jit: f64 equals the interpreter to a few ulps on random rays", "[jit]
   }
 }
 
+TEST_CASE("jit: the shared scenes include a BVH built in its children's frame", "[jit]") {
+  // (So the comparisons above and below walk frame boxes in both engines.)
+  const ir::Scene scene = jitTestScenes()[4];
+  int framed = 0;
+  for (const ir::Node &n : scene.nodes)
+    framed += n.bvhFramed;
+  CHECK(framed == 1);
+}
+
 TEST_CASE("jit: f32 agrees with the interpreter", "[jit]") {
   std::vector<TestRay> rays = randomRays(200, 11);
   for (const ir::Scene &scene : jitTestScenes()) {

@@ -76,6 +76,31 @@ inline std::vector<ir::Scene> jitTestScenes() {
     ir::buildBvhs(bvh);
     scenes.push_back(std::move(bvh));
   }
+  {
+    // A turned sponge: a box minus bars and a ball, all turned the same way
+    // (rotations rounded to 6 digits, as OpenSCAD exports them), so the
+    // bars' union gets its BVH in their frame (ir::Node::bvhFramed).
+    SceneBuilder b;
+    Affine turn = ir::compose(rotationZ(40), Affine{{{1, 0, 0, 0}, {0, 0.8, -0.6, 0}, {0, 0.6, 0.8, 0}}});
+    for (auto &row : turn)
+      for (ir::Real &v : row)
+        v = std::round(v * 1e6L) / 1e6L;
+    std::vector<int> bars;
+    for (int i = 0; i < 5; ++i)
+      for (int axis = 0; axis < 3; ++axis) {
+        ir::Vec3 lo{-1.3, -1.3, -1.3}, hi{1.3, 1.3, 1.3};
+        const ir::Real c1 = -0.8 + 0.4 * i, c2 = 0.7 - 0.35 * i, h = 0.08 + 0.02 * (i % 3);
+        lo[(axis + 1) % 3] = c1 - h, hi[(axis + 1) % 3] = c1 + h;
+        lo[(axis + 2) % 3] = c2 - h, hi[(axis + 2) % 3] = c2 + h;
+        bars.push_back(b.folded(b.box(lo, hi), turn));
+      }
+    bars.push_back(b.sphere(ir::applyPoint(turn, {0.9, 0.9, 0.9}), 0.5));
+    int body = b.folded(b.box({-1, -1, -1}, {1, 1, 1}), turn);
+    b.subtract({body, b.unite(bars)});
+    ir::Scene turned = b.finish(-1, "turned sponge (BVH in a frame)");
+    ir::buildBvhs(turned);
+    scenes.push_back(std::move(turned));
+  }
   return scenes;
 }
 
