@@ -148,19 +148,29 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     if (node.bvh.empty() || node.kind != ir::NodeKind::Union)
       continue;
     const int base = static_cast<int>(bvh_.size());
-    const int itemBase = static_cast<int>(bvhItems_.size());
-    bvhItems_.insert(bvhItems_.end(), node.bvhItems.begin(), node.bvhItems.end());
+    const int itemBase = static_cast<int>(items_.size());
     for (size_t k = 0; k < node.bvhItems.size(); ++k) {
-      std::array<T, 6> box;
+      ItemT item{};
+      item.node = node.bvhItems[k];
       if (node.bvhFramed) {
         for (int a = 0; a < 3; ++a) {
-          box[a] = roundDown<T>(node.bvhItemFrameBoxes[k].lo[a]);
-          box[3 + a] = roundUp<T>(node.bvhItemFrameBoxes[k].hi[a]);
+          item.box[a] = roundDown<T>(node.bvhItemFrameBoxes[k].lo[a]);
+          item.box[3 + a] = roundUp<T>(node.bvhItemFrameBoxes[k].hi[a]);
         }
       } else {
-        std::copy(nodes_[node.bvhItems[k]].box, nodes_[node.bvhItems[k]].box + 6, box.begin());
+        std::copy(nodes_[item.node].box, nodes_[item.node].box + 6, item.box);
       }
-      bvhItemBoxes_.push_back(box);
+      const NodeT &child = nodes_[item.node];
+      item.spherePart = -1;
+      if (child.kind == ir::NodeKind::Leaf) {
+        const LeafT &leaf = leaves_[child.leaf];
+        if (!leaf.mapped && leaf.partCount == 1 && parts_[leaf.firstPart].kind == ir::PartKind::Sphere) {
+          const PartT &p = parts_[leaf.firstPart];
+          item.spherePart = leaf.firstPart;
+          item.sphere[0] = p.a[0], item.sphere[1] = p.a[1], item.sphere[2] = p.a[2], item.sphere[3] = p.s;
+        }
+      }
+      items_.push_back(item);
     }
     if (node.bvhFramed) {
       FrameT f;
@@ -415,7 +425,20 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     best = kernels::firstCrossing<T>(acc, accN, line.tmin, extent_, &tag, &entering);
   };
   auto visitItem = [&](int k) {
-    const int c = bvhItems_[k];
+    const ItemT &item = items_[k];
+    const int c = item.node;
+    if (prune && item.spherePart >= 0) { // leafSpan of a one-sphere leaf, from the record
+      Span<T> s;
+      T t0, t1;
+      kernels::convexBegin(s);
+      if (kernels::sphereInterval(line.o, line.d, item.sphere[0], item.sphere[1], item.sphere[2], item.sphere[3],
+                                  t0, t1)) {
+        kernels::convexAdd(s, t0, t1, 2 * item.spherePart);
+        if (kernels::convexEnd(s, extent_))
+          merge(&s, 1);
+      }
+      return;
+    }
     if (prune && nodes_[c].kind == ir::NodeKind::Leaf) { // its box was tested above
       Span<T> s;
       if (leafSpan(leaves_[nodes_[c].leaf], line.o, line.d, s))
@@ -459,6 +482,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
         pad[k] = kInf;
     }
     frameBoxes.emplace(fo, fd, finv);
+    frameBoxes->widen(pad);
   }
   const kernels::LineBoxes<T> &boxes = framed ? *frameBoxes : *line.boxes;
   // The traversal stack: depth-first, so it never holds more than the BVH's
@@ -476,11 +500,6 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   // A box the line meets within the window.
   auto meets = [&](const T box[6], T &near) __attribute__((always_inline)) {
     T far;
-    if (framed) {
-      const T wide[6] = {box[0] - pad[0], box[1] - pad[1], box[2] - pad[2],
-                         box[3] + pad[0], box[4] + pad[1], box[5] + pad[2]};
-      return boxes.interval(wide, near, far) && far >= line.wlo && near <= line.whi;
-    }
     return boxes.interval(box, near, far) && far >= line.wlo && near <= line.whi;
   };
   T tNear;
@@ -534,7 +553,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
         // The item's own box decides too (outside the window: skipped; past
         // the crossing: put aside like a BVH node, encoded as -(k + 1)).
         T n;
-        if (!meets(bvhItemBoxes_[k].data(), n))
+        if (!meets(items_[k].box, n))
           continue;
         if (prune && pruned(n)) {
           bs.aside.push_back({-k - 1, n});

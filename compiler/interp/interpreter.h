@@ -77,7 +77,7 @@ private:
   struct BvhNodeT {
     T box[6]; // lo, then hi (rounded outward)
     int left, right;  // in bvh_ (inner nodes)
-    int first, count; // in bvhItems_ (count > 0: a leaf)
+    int first, count; // in items_ (count > 0: a leaf)
   };
   struct Line {
     const T *o, *d;
@@ -124,8 +124,16 @@ private:
   std::vector<int> children_;
   std::vector<int> nodeCap_; // spans a node can produce (capacity of its slot)
   std::vector<BvhNodeT> bvh_;  // every BVH union's nodes
-  std::vector<int> bvhItems_;  // node indices, by BVH leaf
-  std::vector<std::array<T, 6>> bvhItemBoxes_; // their boxes (in the BVH's frame, if any)
+  // A BVH leaf's child, all a traversal reads of it in one record: its box
+  // (in the BVH's frame, if any), its node, and for an unmapped leaf that is
+  // one sphere (a union of balls) the sphere itself.
+  struct ItemT {
+    T box[6];
+    int node;
+    int spherePart = -1; // the sphere's global part index, or -1
+    T sphere[4];         // centre, radius
+  };
+  std::vector<ItemT> items_; // by BVH leaf
   std::vector<FrameT> frames_;
   std::vector<char> deferred_; // a child of a BVH union: evaluated by its parent
   // The nodes each evaluation step runs, in order: owned_[ownedBegin_[0],

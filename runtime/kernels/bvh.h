@@ -10,6 +10,11 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace csgc::kernels {
 
@@ -51,6 +56,16 @@ template <class T> struct LineBoxes {
   const T *o, *d, *inv;
   int nearPlane[3], farPlane[3]; // indices into bounds[6]
   bool general; // some d[k] == 0 or 1 / d[k] overflows: lineBoxInterval decides
+  // widen(): every box is taken as [lo - pad, hi + pad] per axis.
+  bool padded = false;
+  T pad[3] = {0, 0, 0};
+#if defined(__SSE2__)
+  // float on x86-64: the three axes in one SSE register (lane 3 unused).
+  static constexpr bool kSse = std::is_same_v<T, float>;
+  __m128 o4, inv4, pad4;
+#else
+  static constexpr bool kSse = false;
+#endif
 
   LineBoxes(const T o_[3], const T d_[3], const T inv_[3]) : o(o_), d(d_), inv(inv_) {
     general = false;
@@ -60,31 +75,95 @@ template <class T> struct LineBoxes {
       nearPlane[k] = pos ? k : 3 + k;
       farPlane[k] = pos ? 3 + k : k;
     }
+#if defined(__SSE2__)
+    if constexpr (kSse) {
+      o4 = _mm_set_ps(0.0f, o[2], o[1], o[0]);
+      inv4 = _mm_set_ps(1.0f, inv[2], inv[1], inv[0]);
+      pad4 = _mm_setzero_ps();
+    }
+#endif
   }
 
-  // detail::slabs for this line (not general).
+  // Boxes widened by p[k] on both sides of axis k from now on (a BVH in a
+  // frame: the bound on the line's rounding there).
+  void widen(const T p[3]) {
+    padded = true;
+    for (int k = 0; k < 3; ++k)
+      pad[k] = p[k];
+#if defined(__SSE2__)
+    if constexpr (kSse)
+      pad4 = _mm_set_ps(0.0f, pad[2], pad[1], pad[0]);
+#endif
+  }
+
+  // detail::slabs for this line (not general). The ends per axis are the
+  // same two products whichever plane is near: with a finite reciprocal of
+  // either sign, min and max of the two pick the near and the far one (equal
+  // values; only the sign of a zero end may differ, which no comparison sees).
   [[gnu::always_inline]] void slabs(const T bounds[6], T &tNear, T &tFar) const {
+#if defined(__SSE2__)
+    if constexpr (kSse) {
+      __m128 lo = _mm_loadu_ps(bounds); // lo0 lo1 lo2 (hi0)
+      const __m128 upper = _mm_loadu_ps(bounds + 2); // (lo2) hi0 hi1 hi2
+      __m128 hi = _mm_shuffle_ps(upper, upper, _MM_SHUFFLE(3, 3, 2, 1));
+      if (padded) {
+        lo = _mm_sub_ps(lo, pad4);
+        hi = _mm_add_ps(hi, pad4);
+      }
+      const __m128 t0 = _mm_mul_ps(_mm_sub_ps(lo, o4), inv4), t1 = _mm_mul_ps(_mm_sub_ps(hi, o4), inv4);
+      const __m128 nearEnd = _mm_min_ps(t0, t1), farEnd = _mm_max_ps(t0, t1);
+      __m128 n = _mm_max_ss(nearEnd, _mm_shuffle_ps(nearEnd, nearEnd, 1));
+      n = _mm_max_ss(n, _mm_shuffle_ps(nearEnd, nearEnd, 2));
+      __m128 f = _mm_min_ss(farEnd, _mm_shuffle_ps(farEnd, farEnd, 1));
+      f = _mm_min_ss(f, _mm_shuffle_ps(farEnd, farEnd, 2));
+      tNear = _mm_cvtss_f32(n);
+      tFar = _mm_cvtss_f32(f);
+      return;
+    }
+#endif
     const T inf = std::numeric_limits<T>::infinity();
     tNear = -inf;
     tFar = inf;
     for (int k = 0; k < 3; ++k) { // finite reciprocals: no 0 * inf, so no NaN
-      tNear = detail::maxOf(tNear, (bounds[nearPlane[k]] - o[k]) * inv[k]);
-      tFar = detail::minOf(tFar, (bounds[farPlane[k]] - o[k]) * inv[k]);
+      T nearSide = bounds[nearPlane[k]], farSide = bounds[farPlane[k]];
+      if (padded) {
+        nearSide = nearPlane[k] < 3 ? nearSide - pad[k] : nearSide + pad[k];
+        farSide = farPlane[k] < 3 ? farSide - pad[k] : farSide + pad[k];
+      }
+      tNear = detail::maxOf(tNear, (nearSide - o[k]) * inv[k]);
+      tFar = detail::minOf(tFar, (farSide - o[k]) * inv[k]);
     }
+  }
+
+  // bounds widened (for lineBoxInterval and lineMissesBox, general lines).
+  [[gnu::always_inline]] const T *widened(const T bounds[6], T out[6]) const {
+    if (!padded)
+      return bounds;
+    for (int k = 0; k < 3; ++k) {
+      out[k] = bounds[k] - pad[k];
+      out[3 + k] = bounds[3 + k] + pad[k];
+    }
+    return out;
   }
 
   // Exactly lineMissesBox(o, d, bounds, bounds + 3, inv).
   [[gnu::always_inline]] bool misses(const T bounds[6]) const {
-    if (general)
-      return lineMissesBox(o, d, bounds, bounds + 3, inv);
+    if (general) {
+      T w[6];
+      const T *b = widened(bounds, w);
+      return lineMissesBox(o, d, b, b + 3, inv);
+    }
     T tNear, tFar;
     slabs(bounds, tNear, tFar);
     return detail::slabsMiss(tNear, tFar);
   }
 
   [[gnu::always_inline]] bool interval(const T bounds[6], T &tNear, T &tFar) const {
-    if (general)
-      return lineBoxInterval(o, d, bounds, bounds + 3, tNear, tFar, inv);
+    if (general) {
+      T w[6];
+      const T *b = widened(bounds, w);
+      return lineBoxInterval(o, d, b, b + 3, tNear, tFar, inv);
+    }
     slabs(bounds, tNear, tFar);
     return detail::widenSlabs(tNear, tFar);
   }

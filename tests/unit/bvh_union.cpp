@@ -179,6 +179,9 @@ TEMPLATE_TEST_CASE("bvh: interpreter answers match the plain fold", "[bvh]", flo
       RayHit<T> ha = plain.hit(o, d, tmin), hb = fast.hit(o, d, tmin);
       REQUIRE(ha.t == hb.t);
       REQUIRE(ha.entering == hb.entering);
+      REQUIRE(ha.leaf == hb.leaf);
+      for (int k = 0; k < 3; ++k)
+        REQUIRE(ha.normal[k] == hb.normal[k]);
       plain.crossings(o, d, tmin, ca);
       fast.crossings(o, d, tmin, cb);
       REQUIRE(ca.size() == cb.size());

@@ -263,15 +263,29 @@ TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox
           for (T oy : origins) {
             const T o[3] = {ox, oy, T(0.5)};
             const LineBoxes<T> lines(o, d, inv);
+            // Widened boxes (a BVH in a frame): as the box widened by hand.
+            LineBoxes<T> wide(o, d, inv);
+            const T pad[3] = {T(0.25), T(0), T(1e-3)};
+            wide.widen(pad);
             for (const auto &b : boxes) {
-              T n0 = 0, f0 = 0, n1 = 0, f1 = 0;
-              bool a = lineBoxInterval(o, d, b, b + 3, n0, f0, inv);
-              bool c = lines.interval(b, n1, f1);
-              ++checked;
-              if (lineMissesBox(o, d, b, b + 3, inv) != lines.misses(b))
-                ++differing;
-              if (a != c || (a && (!(n0 == n1 || (n0 != n0 && n1 != n1)) || !(f0 == f1 || (f0 != f0 && f1 != f1)))))
-                ++differing;
+              T wb[6];
+              for (int k = 0; k < 3; ++k) {
+                wb[k] = b[k] - pad[k];
+                wb[3 + k] = b[3 + k] + pad[k];
+              }
+              // line's answers for b against the plain functions' for bb.
+              auto check = [&](const LineBoxes<T> &line, const T *bb) {
+                T n0 = 0, f0 = 0, n1 = 0, f1 = 0;
+                bool a = lineBoxInterval(o, d, bb, bb + 3, n0, f0, inv);
+                bool c = line.interval(b, n1, f1);
+                ++checked;
+                if (lineMissesBox(o, d, bb, bb + 3, inv) != line.misses(b))
+                  ++differing;
+                if (a != c || (a && (!(n0 == n1 || (n0 != n0 && n1 != n1)) || !(f0 == f1 || (f0 != f0 && f1 != f1)))))
+                  ++differing;
+              };
+              check(lines, b);
+              check(wide, wb);
             }
           }
       }
