@@ -152,10 +152,10 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     for (size_t k = 0; k < node.bvhItems.size(); ++k) {
       ItemT item{};
       item.node = node.bvhItems[k];
-      if (node.bvhFramed) {
+      if (node.bvhFramed()) {
         for (int a = 0; a < 3; ++a) {
-          item.box[a] = roundDown<T>(node.bvhItemFrameBoxes[k].lo[a]);
-          item.box[3 + a] = roundUp<T>(node.bvhItemFrameBoxes[k].hi[a]);
+          item.box[a] = roundDown<T>(node.bvhFrame->itemBoxes[k].lo[a]);
+          item.box[3 + a] = roundUp<T>(node.bvhFrame->itemBoxes[k].hi[a]);
         }
       } else {
         std::copy(nodes_[item.node].box, nodes_[item.node].box + 6, item.box);
@@ -172,11 +172,11 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       }
       items_.push_back(item);
     }
-    if (node.bvhFramed) {
+    if (node.bvhFramed()) {
       FrameT f;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) {
-          f.r[r][c] = static_cast<T>(node.bvhFrame[r][c]);
+          f.r[r][c] = static_cast<T>(node.bvhFrame->rows[r][c]);
           f.abs[r][c] = std::fabs(f.r[r][c]);
         }
       ir::Real h1 = 0;
@@ -190,9 +190,10 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       nodes_[i].frame = static_cast<int>(frames_.size());
       frames_.push_back(f);
     }
-    for (const ir::BvhNode &b : node.bvh) {
+    for (size_t j = 0; j < node.bvh.size(); ++j) {
+      const ir::BvhNode &b = node.bvh[j];
       BvhNodeT bt{};
-      const ir::Box &box = node.bvhFramed ? b.frameBox : b.box;
+      const ir::Box &box = node.bvhFramed() ? node.bvhFrame->nodeBoxes[j] : b.box;
       for (int k = 0; k < 3; ++k) {
         bt.box[k] = roundDown<T>(box.lo[k]);
         bt.box[3 + k] = roundUp<T>(box.hi[k]);

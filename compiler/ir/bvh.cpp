@@ -316,8 +316,7 @@ void buildBvhs(Scene &scene, int minChildren) {
   for (Node &node : scene.nodes) {
     node.bvh.clear();
     node.bvhItems.clear();
-    node.bvhFramed = false;
-    node.bvhItemFrameBoxes.clear();
+    node.bvhFrame.reset();
     if (node.kind != NodeKind::Union || static_cast<int>(node.children.size()) < minChildren)
       continue;
     boxes.clear();
@@ -353,15 +352,16 @@ void buildBvhs(Scene &scene, int minChildren) {
       node.bvhItems.push_back(node.children[i]);
     if (!framed)
       continue;
-    node.bvhFramed = true;
-    node.bvhFrame = frame;
+    auto f = std::make_shared<BvhFrame>();
+    f->rows = frame;
+    f->nodeBoxes.resize(node.bvh.size());
     for (int i : order)
-      node.bvhItemFrameBoxes.push_back(frameBoxes[i]);
+      f->itemBoxes.push_back(frameBoxes[i]);
     // The builder's boxes are the frame boxes; the world boxes of the same
     // tree, bottom-up (children follow their parents in the array).
     for (int b = static_cast<int>(node.bvh.size()) - 1; b >= 0; --b) {
       BvhNode &bn = node.bvh[b];
-      bn.frameBox = bn.box;
+      f->nodeBoxes[b] = bn.box;
       Box world;
       if (bn.count > 0) {
         for (int k = bn.first; k < bn.first + bn.count; ++k)
@@ -372,6 +372,7 @@ void buildBvhs(Scene &scene, int minChildren) {
       }
       bn.box = world;
     }
+    node.bvhFrame = std::move(f);
   }
 }
 

@@ -10,7 +10,7 @@
 // 220 bars under one rotation) have world boxes far larger than themselves,
 // all overlapping. Such a union gets its BVH in the bars' frame: an
 // orthonormal R from one child's face normals, each child bounded there
-// (Node::bvhItemFrameBoxes, BvhNode::frameBox) when that cuts the children's
+// (Node::bvhFrame) when that cuts the children's
 // total box area below 0.7 of their world boxes'. A backend maps the line
 // into the frame once per union (o' = R o, d' = R d: the same t) and widens
 // the boxes by a bound on that mapping's rounding. BvhNode::box stays the

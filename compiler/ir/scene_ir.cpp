@@ -108,17 +108,17 @@ std::string dump(const Scene &scene) {
       out += "]";
     }
     out += fmt::format(" max_spans={} bounds {}\n", n.maxSpans, box(n.bounds));
-    if (n.bvhFramed) {
+    if (n.bvhFramed()) {
       out += "  bvh frame";
-      for (const Vec3 &row : n.bvhFrame)
+      for (const Vec3 &row : n.bvhFrame->rows)
         out += " " + vec(row);
       out += "\n";
     }
     for (size_t b = 0; b < n.bvh.size(); ++b) {
       const BvhNode &bn = n.bvh[b];
       out += fmt::format("  bvh {} {}", b, box(bn.box));
-      if (n.bvhFramed)
-        out += fmt::format(" frame {}", box(bn.frameBox));
+      if (n.bvhFramed())
+        out += fmt::format(" frame {}", box(n.bvhFrame->nodeBoxes[b]));
       if (bn.count > 0) {
         out += " items=[";
         for (int k = 0; k < bn.count; ++k)

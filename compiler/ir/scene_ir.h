@@ -21,6 +21,7 @@
 
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -99,10 +100,16 @@ enum class NodeKind {
 // inner node has two sub-nodes; a leaf (count > 0) holds the union children
 // Node::bvhItems[first, first + count).
 struct BvhNode {
-  Box box;      // world space
-  Box frameBox; // in the union's BVH frame (Node::bvhFramed); else unused
+  Box box; // world space
   int left = -1, right = -1; // indices in Node::bvh
   int first = 0, count = 0;
+};
+
+// The frame a union's BVH is built in (Node::bvhFrame): y = R x.
+struct BvhFrame {
+  std::array<Vec3, 3> rows;   // R's rows, orthonormal
+  std::vector<Box> nodeBoxes; // the BVH nodes' boxes in the frame (by Node::bvh)
+  std::vector<Box> itemBoxes; // the children's boxes in the frame (by Node::bvhItems)
 };
 
 struct Node {
@@ -116,12 +123,10 @@ struct Node {
   std::vector<BvhNode> bvh;
   std::vector<int> bvhItems;
   // A union whose children are boxes turned the same way (a rotated sponge)
-  // has its BVH built in their frame y = bvhFrame x (rows orthonormal):
-  // BvhNode::frameBox and bvhItemFrameBoxes (by bvhItems) bound the
-  // children there, far tighter than world boxes of turned bars.
-  bool bvhFramed = false;
-  std::array<Vec3, 3> bvhFrame{};
-  std::vector<Box> bvhItemFrameBoxes;
+  // has its BVH built in their frame, where their boxes are far tighter
+  // than world boxes of turned bars; null for other unions.
+  std::shared_ptr<const BvhFrame> bvhFrame;
+  bool bvhFramed() const { return bvhFrame != nullptr; }
 };
 
 struct Scene {

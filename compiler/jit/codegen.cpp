@@ -538,7 +538,7 @@ private:
     for (int k = 0; k < 3; ++k) {
       Value *po = nullptr, *pd = nullptr, *ao = nullptr, *ad = nullptr;
       for (int j = 0; j < 3; ++j) { // the interpreter's order: ((r0 x0 + r1 x1) + r2 x2)
-        const double r = rT(n.bvhFrame[k][j]), ar = std::fabs(r);
+        const double r = rT(n.bvhFrame->rows[k][j]), ar = std::fabs(r);
         Value *mo = B.CreateFMul(splat(r), o[j]), *md = B.CreateFMul(splat(r), d[j]);
         Value *mao = B.CreateFMul(splat(ar), fabs(o[j])), *mad = B.CreateFMul(splat(ar), fabs(d[j]));
         po = po ? B.CreateFAdd(po, mo) : mo;
@@ -556,8 +556,8 @@ private:
   }
 
   // The box a BVH node is tested by: its frame box in a framed BVH.
-  static const ir::Box &walkBox(const ir::Node &n, const ir::BvhNode &bn) {
-    return n.bvhFramed ? bn.frameBox : bn.box;
+  static const ir::Box &walkBox(const ir::Node &n, int b) {
+    return n.bvhFramed() ? n.bvhFrame->nodeBoxes[b] : n.bvh[b].box;
   }
 
   Value *bvhUnion(const ir::Node &n, Value *dest, const ir::Box *covered) {
@@ -567,7 +567,7 @@ private:
     B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.tmp);
     B.CreateStore(int32(0), a.count);
     std::optional<FrameLine> frame; // eval_lane reads the batch's masks instead
-    if (n.bvhFramed && scalarEval)
+    if (n.bvhFramed() && scalarEval)
       frame = frameLine(n, ray, dir);
     bvhNode(n, 0, covered, nullptr, frame ? &*frame : nullptr, a);
     Value *count = B.CreateLoad(i32, a.count);
@@ -583,8 +583,8 @@ private:
   void bvhNode(const ir::Node &n, int b, const ir::Box *covered, const ir::Box *frameCovered,
                const FrameLine *frame, const Accumulator &a) {
     const ir::BvhNode &bn = n.bvh[b];
-    const ir::Box &box = walkBox(n, bn);
-    const ir::Box *&above = n.bvhFramed ? frameCovered : covered;
+    const ir::Box &box = walkBox(n, b);
+    const ir::Box *&above = n.bvhFramed() ? frameCovered : covered;
     BasicBlock *join = nullptr;
     if (testsBvhBox(box, above)) {
       BasicBlock *inside = BasicBlock::Create(C, "bvh.hit", F);
@@ -788,7 +788,7 @@ private:
       prepareLeaf(S.leaves[n.leaf], rayO, rayD);
     if (unrollsBvh(n)) {
       std::optional<FrameLine> frame;
-      if (n.bvhFramed)
+      if (n.bvhFramed())
         frame = frameLine(n, o, d);
       prepareBvh(n, 0, below, nullptr, frame ? &*frame : nullptr, parent, rayO, rayD, o, d, inv);
     }
@@ -812,8 +812,8 @@ private:
                   const FrameLine *frame, Value *parent, Value *rayO, Value *rayD, Value *const o[3],
                   Value *const d[3], Value *const inv[3]) {
     const ir::BvhNode &bn = n.bvh[b];
-    const ir::Box &box = walkBox(n, bn);
-    const ir::Box *&above = n.bvhFramed ? frameCovered : covered;
+    const ir::Box &box = walkBox(n, b);
+    const ir::Box *&above = n.bvhFramed() ? frameCovered : covered;
     BasicBlock *join = nullptr;
     if (testsBvhBox(box, above)) {
       join = frame ? enterBoxLanes(box, frame->o, frame->d, frame->inv, parent, frame->pad)
@@ -835,8 +835,8 @@ private:
   void countBvh(const ir::Node &n, int b, const ir::Box *covered, const ir::Box *frameCovered, int &tests,
                 int &leaves) const {
     const ir::BvhNode &bn = n.bvh[b];
-    const ir::Box &box = walkBox(n, bn);
-    const ir::Box *&above = n.bvhFramed ? frameCovered : covered;
+    const ir::Box &box = walkBox(n, b);
+    const ir::Box *&above = n.bvhFramed() ? frameCovered : covered;
     if (testsBvhBox(box, above)) {
       ++tests;
       above = &box;

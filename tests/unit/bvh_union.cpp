@@ -315,12 +315,13 @@ TEMPLATE_TEST_CASE("bvh: a union of turned boxes gets a BVH in their frame, with
       if (!n.bvh.empty())
         cut = &n;
     REQUIRE(cut);
-    REQUIRE(cut->bvhFramed);
-    REQUIRE(cut->bvhItemFrameBoxes.size() == cut->bvhItems.size());
+    REQUIRE(cut->bvhFramed());
+    REQUIRE(cut->bvhFrame->nodeBoxes.size() == cut->bvh.size());
+    REQUIRE(cut->bvhFrame->itemBoxes.size() == cut->bvhItems.size());
     // The frame's rows are the turn's columns (a box's face normals), up to
     // sign and order, orthonormal.
     const Affine turn = exportedTurn();
-    for (const Vec3 &row : cut->bvhFrame) {
+    for (const Vec3 &row : cut->bvhFrame->rows) {
       CHECK(std::fabs(ir::length(row) - 1) < 1e-15L);
       Real best = 0;
       for (int c = 0; c < 3; ++c)
@@ -332,7 +333,7 @@ TEMPLATE_TEST_CASE("bvh: a union of turned boxes gets a BVH in their frame, with
     // world box).
     Real frameArea = 0, worldArea = 0;
     for (size_t k = 0; k < cut->bvhItems.size(); ++k) {
-      const ir::Box &fb = cut->bvhItemFrameBoxes[k], &wb = withBvh.nodes[cut->bvhItems[k]].bounds;
+      const ir::Box &fb = cut->bvhFrame->itemBoxes[k], &wb = withBvh.nodes[cut->bvhItems[k]].bounds;
       auto area = [](const ir::Box &b) {
         Real x = b.hi[0] - b.lo[0], y = b.hi[1] - b.lo[1], z = b.hi[2] - b.lo[2];
         return 2 * (x * y + y * z + z * x);
@@ -423,7 +424,7 @@ TEMPLATE_TEST_CASE("bvh: a union of turned boxes gets a BVH in their frame, with
 TEST_CASE("bvh: unions of axis-aligned boxes or of balls keep world boxes", "[bvh]") {
   ir::Scene s = randomSponge(4, true, false);
   for (const ir::Node &n : s.nodes)
-    CHECK(!n.bvhFramed);
+    CHECK(!n.bvhFramed());
 }
 
 TEST_CASE("bvh: lowering groups a difference's subtracted children", "[bvh]") {

@@ -136,7 +136,7 @@ TEST_CASE("jit: the shared scenes include a BVH built in its children's frame", 
   const ir::Scene scene = jitTestScenes()[4];
   int framed = 0;
   for (const ir::Node &n : scene.nodes)
-    framed += n.bvhFramed;
+    framed += n.bvhFramed();
   CHECK(framed == 1);
 }
 

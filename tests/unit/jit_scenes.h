@@ -79,7 +79,7 @@ inline std::vector<ir::Scene> jitTestScenes() {
   {
     // A turned sponge: a box minus bars and a ball, all turned the same way
     // (rotations rounded to 6 digits, as OpenSCAD exports them), so the
-    // bars' union gets its BVH in their frame (ir::Node::bvhFramed).
+    // bars' union gets its BVH in their frame (ir::Node::bvhFramed()).
     SceneBuilder b;
     Affine turn = ir::compose(rotationZ(40), Affine{{{1, 0, 0, 0}, {0, 0.8, -0.6, 0}, {0, 0.6, 0.8, 0}}});
     for (auto &row : turn)
