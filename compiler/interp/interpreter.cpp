@@ -461,7 +461,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   // at any t where the line is in the union's world box: 8 u (|R| |o| +
   // tm |R| |d|), twice gamma(3) for the dot products plus u for R's own
   // rounding to T, with |t| <= tm = (|o - c|_1 + h1) / |d|_inf there. The
-  // JIT (codegen.cpp, frameRay) widens by the same bound.
+  // JIT (codegen.cpp, frameLine) widens by the same bound.
   const NodeT &self = nodes_[i];
   const bool framed = self.frame >= 0;
   T fo[3], fd[3], finv[3], pad[3] = {0, 0, 0};
