@@ -246,7 +246,7 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   // Shade and average the samples of each pixel.
   n = 0;
   for (int j = y0; j < y1; ++j) {
-    const Vec3 rowBackground = background(j + 0.5, cam.height); // the one sample's, spp = 1
+    const Vec3 rowBackground = spp == 1 ? background(j + 0.5, cam.height) : Vec3{}; // the one sample's
     auto backgroundOf = [&](size_t k) {
       return spp == 1 ? rowBackground : background(sampleY[k], cam.height);
     };

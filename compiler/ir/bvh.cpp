@@ -305,6 +305,9 @@ Real area(const Box &b) {
   return 2 * (dx * dy + dy * dz + dz * dx);
 }
 
+// Children a frame is looked for in (buildBvhs).
+constexpr int kFrameTries = 4;
+
 // A frame pays when the children's frame boxes have well under the surface
 // area (the chance a line meets them) of their world boxes.
 constexpr Real kFrameAreaRatio = 0.7L;
@@ -328,13 +331,23 @@ void buildBvhs(Scene &scene, int minChildren) {
     }
     if (!bounded)
       continue;
+    // The frame comes from the first few children that are polytopes (in a
+    // sponge every bar gives the same one): a union of many axis-aligned
+    // boxes must not try every child.
     Frame frame;
     bool framed = false;
-    for (int c : node.children)
-      if (frameOf(scene, scene.nodes[c], frame)) {
+    int tries = 0;
+    for (int c : node.children) {
+      const Node &child = scene.nodes[c];
+      if (child.kind != NodeKind::Leaf || scene.leaves[child.leaf].parts.size() < 3)
+        continue;
+      if (tries++ == kFrameTries)
+        break;
+      if (frameOf(scene, child, frame)) {
         framed = true;
         break;
       }
+    }
     if (framed) {
       frameBoxes.clear();
       Real worldArea = 0, frameArea = 0;
