@@ -6,12 +6,12 @@ target_compile_definitions(csgc PRIVATE CSGC_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/
 
 # csgc_jit_bench FILE.csg [rays]: the JIT's compile latency and ray rates.
 add_executable(csgc_jit_bench jit/jit_bench.cpp)
-target_link_libraries(csgc_jit_bench PRIVATE csgc_pipeline csgc_interp csgc_jit)
+target_link_libraries(csgc_jit_bench PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_allocator)
 
 # csgc_scale_bench FILE.csg [--embree]: compile time, max RSS and primary-ray
 # rate as scenes grow (tools/gen_spheres.py), optionally against Embree 3.
 add_executable(csgc_scale_bench scale_bench.cpp)
-target_link_libraries(csgc_scale_bench PRIVATE csgc_pipeline csgc_interp)
+target_link_libraries(csgc_scale_bench PRIVATE csgc_pipeline csgc_interp csgc_allocator)
 find_library(CSGC_EMBREE3 embree3)
 find_path(CSGC_EMBREE3_INCLUDE embree3/rtcore.h)
 if(CSGC_EMBREE3 AND CSGC_EMBREE3_INCLUDE)

@@ -7,7 +7,7 @@
 // rows split over the threads. With --embree, the same rays through Embree 3
 // (RTC_GEOMETRY_TYPE_SPHERE_POINT over the IR's unmapped sphere leaves), its
 // build time, and how many rays the two disagree on (hit vs miss, or t
-// farther apart than 1e-4 relative).
+// farther apart than 1e-4 relative). Last, the malloc it ran on.
 #include "compiler/interp/interpreter.h"
 #include "compiler/pipeline/pipeline.h"
 
@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <dlfcn.h>
 #include <string>
 #include <sys/resource.h>
 #include <thread>
@@ -37,6 +38,20 @@ double maxRssMiB() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0; // kilobytes on Linux
+}
+
+// The malloc this process runs on: jemalloc (with its transparent-huge-page
+// setting) when it is linked in (driver/allocator), else the C library's.
+std::string allocatorName() {
+  using Mallctl = int (*)(const char *, void *, size_t *, void *, size_t);
+  auto mallctl = reinterpret_cast<Mallctl>(dlsym(RTLD_DEFAULT, "mallctl"));
+  if (!mallctl)
+    return "libc";
+  const char *thp = nullptr;
+  size_t len = sizeof thp;
+  if (mallctl("opt.thp", &thp, &len, nullptr, 0) != 0 || !thp)
+    return "jemalloc";
+  return std::string("jemalloc/thp:") + thp;
 }
 
 struct Camera {
@@ -172,6 +187,6 @@ int main(int argc, char **argv) {
   if (embree)
     std::printf(" embree=unavailable");
 #endif
-  std::printf("\n");
+  std::printf(" malloc=%s\n", allocatorName().c_str());
   return 0;
 }

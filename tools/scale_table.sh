@@ -36,6 +36,8 @@ for n in 1 10 100 1000 10000 100000; do
   echo "| $n | $c | $m | $r | $e | $(awk -v a="$r" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d |"
   echo "$n $c $r $e" >>"$work/curve.txt"
 done
+echo
+echo "malloc: $(field malloc <<<" $best")"
 if [ -n "$plot" ]; then
   "$py" "$here/tools/plot_scale.py" "$work/curve.txt" "$plot"
 fi

@@ -9,7 +9,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   llvm-19-dev clang-19 libzstd-dev zlib1g-dev libxml2-dev libedit-dev
   libfmt-dev libtbb-dev libopenimageio-dev libcli11-dev nlohmann-json3-dev catch2
-  openscad python3-matplotlib povray libembree-dev
+  openscad python3-matplotlib povray libembree-dev libjemalloc-dev
 )
 missing=()
 for p in "${packages[@]}"; do

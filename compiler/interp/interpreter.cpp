@@ -465,7 +465,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   const NodeT &self = nodes_[i];
   const bool framed = self.frame >= 0;
   T fo[3], fd[3], finv[3], pad[3] = {0, 0, 0};
-  std::optional<kernels::LineBoxes<T>> frameBoxes;
+  kernels::LineBoxes<T> frameBoxes; // set only when framed
   if (framed) {
     const T u = std::numeric_limits<T>::epsilon() / 2;
     const FrameT &f = frames_[self.frame];
@@ -482,10 +482,10 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       if (!(pad[k] < kInf)) // NaN or inf (a zero direction): boxes of all space
         pad[k] = kInf;
     }
-    frameBoxes.emplace(fo, fd, finv);
-    frameBoxes->widen(pad);
+    frameBoxes = kernels::LineBoxes<T>(fo, fd, finv);
+    frameBoxes.widen(pad);
   }
-  const kernels::LineBoxes<T> &boxes = framed ? *frameBoxes : *line.boxes;
+  const kernels::LineBoxes<T> &boxes = framed ? frameBoxes : *line.boxes;
   // The traversal stack: depth-first, so it never holds more than the BVH's
   // depth plus one entries (one entry put aside is taken back at a time).
   using Entry = typename BvhScratch<T>::Entry;

@@ -67,6 +67,7 @@ template <class T> struct LineBoxes {
   static constexpr bool kSse = false;
 #endif
 
+  LineBoxes() = default; // to be assigned
   LineBoxes(const T o_[3], const T d_[3], const T inv_[3]) : o(o_), d(d_), inv(inv_) {
     general = false;
     for (int k = 0; k < 3; ++k) {
