@@ -60,7 +60,7 @@ public:
       box.include(fast_[items_[i]]);
       centroidBox.include(centroids_[items_[i]]);
     }
-    int mid = count <= kBvhMaxLeafItems ? -1 : split(first, count, box, centroidBox);
+    int mid = count <= kBvhLeafItems ? -1 : split(first, count, box, centroidBox);
     if (mid < 0) {
       Box exact;
       for (int i = first; i < first + count; ++i)
@@ -141,7 +141,7 @@ private:
       }
     }
     if (bestBin < 0) {
-      if (count <= 4 * kBvhMaxLeafItems && parentArea > 0)
+      if (count <= kBvhMaxLeafItems && parentArea > 0)
         return -1;
       bestBin = kBins / 2; // too many items for one leaf: split anyway
       int left = 0;
@@ -169,7 +169,7 @@ void buildBvh(const std::vector<Box> &boxes, std::vector<BvhNode> &bvh, std::vec
     items[i] = static_cast<int>(i);
   if (boxes.empty())
     return;
-  bvh.reserve(2 * boxes.size() / kBvhMaxLeafItems + 2);
+  bvh.reserve(2 * boxes.size() / kBvhLeafItems + 2);
   bvh.emplace_back();
   Builder(boxes, bvh, items).build(0, 0, static_cast<int>(boxes.size()));
 }

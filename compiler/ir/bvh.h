@@ -25,8 +25,11 @@ namespace csgc::ir {
 
 // Unions with fewer children keep the plain fold: a BVH does not pay off.
 constexpr int kBvhMinChildren = 8;
-// A BVH leaf holds at most this many children.
-constexpr int kBvhMaxLeafItems = 4;
+// A node of at most this many children is a leaf.
+constexpr int kBvhLeafItems = 4;
+// A leaf never holds more than this many: up to it, a node stays a leaf when
+// no split lowers the SAH cost.
+constexpr int kBvhMaxLeafItems = 4 * kBvhLeafItems;
 
 // The hierarchy over `boxes` (all bounded and non-empty): nodes with bvh[0]
 // the root, and `items`, the box indices in leaf order.
