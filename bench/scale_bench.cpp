@@ -106,7 +106,7 @@ int main(int argc, char **argv) {
     return 1;
   }
   Compilation comp(src);
-  compileSource(comp);
+  compileSource(comp, StopAfter::Lower, {}, Keep::SceneOnly);
   if (!comp.scene) {
     std::fputs(comp.diags.render(false).c_str(), stderr);
     return 1;

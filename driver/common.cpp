@@ -30,7 +30,7 @@ std::unique_ptr<Compilation> compileFile(const std::string &path, StopAfter stop
     return nullptr;
   }
   auto c = std::make_unique<Compilation>(source);
-  compileSource(*c, stop, options);
+  compileSource(*c, stop, options, Keep::SceneOnly); // no command reads the trees after
   std::string text = c->diags.render(stderrIsTerminal());
   std::fputs(text.c_str(), stderr);
   return c;

@@ -21,6 +21,8 @@ void addFacetsOption(CLI::App &cmd, CheckOptions &options);
 
 // Reads and compiles `path`; prints diagnostics (and read errors) on stderr.
 // Returns nullptr when the file cannot be read; check ->scene for success.
+// A full compilation keeps the scene only (Keep::SceneOnly): ->ast and
+// ->checked are empty then.
 std::unique_ptr<Compilation> compileFile(const std::string &path, StopAfter stop = StopAfter::Lower,
                                          const CheckOptions &options = {});
 

@@ -102,7 +102,7 @@ Token Lexer::make(TokenKind kind, uint32_t begin) {
   Token t;
   t.kind = kind;
   t.text = text_.substr(begin, pos_ - begin);
-  t.range = source_.rangeAt(begin, pos_);
+  t.range = source_.rangeAt(begin, pos_, line_);
   return t;
 }
 

@@ -36,6 +36,7 @@ private:
   const SourceBuffer &source_;
   std::string_view text_;
   DiagnosticSink &diags_;
+  uint32_t line_ = 0; // the line index of the last token (SourceBuffer::rangeAt)
   uint32_t pos_ = 0;
 };
 

@@ -39,19 +39,23 @@ SourcePtr readSourceFile(const std::string &path, std::string *error) {
   return std::make_shared<SourceBuffer>(path, text.str());
 }
 
-void compileSource(Compilation &c, StopAfter stop, const CheckOptions &options) {
+void compileSource(Compilation &c, StopAfter stop, const CheckOptions &options, Keep keep) {
   c.ast = parse(c.source, c.diags);
   if (c.diags.hasErrors() || stop == StopAfter::Parse)
     return;
   c.checked = checkFile(c.ast, c.diags, options);
   if (c.diags.hasErrors() || stop == StopAfter::Check)
     return;
+  if (keep == Keep::SceneOnly)
+    c.ast = ast::File{};
   if (options.openscadFacets) {
     facets::checkFacets(c.checked, c.diags);
     if (c.diags.hasErrors())
       return;
   }
   c.scene = lowerScene(c.checked, LowerOptions{options.openscadFacets});
+  if (keep == Keep::SceneOnly)
+    c.checked.root.reset();
 }
 
 } // namespace csgc

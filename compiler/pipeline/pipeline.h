@@ -32,8 +32,14 @@ struct Compilation {
 };
 
 enum class StopAfter { Parse, Check, Lower };
+// What a full compilation keeps besides the scene: every tree (the REPL and
+// the tests read the AST and the solids), or the scene only, each tree freed
+// as soon as the next pass is done with it (a large scene's IR then reuses
+// its AST's memory instead of touching fresh pages).
+enum class Keep { AllTrees, SceneOnly };
 
 // Runs the passes in order, stopping at the first pass that reports errors.
-void compileSource(Compilation &c, StopAfter stop = StopAfter::Lower, const CheckOptions &options = {});
+void compileSource(Compilation &c, StopAfter stop = StopAfter::Lower, const CheckOptions &options = {},
+                   Keep keep = Keep::AllTrees);
 
 } // namespace csgc

@@ -30,6 +30,28 @@ SourceRange SourceBuffer::rangeAt(uint32_t begin, uint32_t end) const {
   return r;
 }
 
+SourceRange SourceBuffer::rangeAt(uint32_t begin, uint32_t end, uint32_t &line) const {
+  const auto size = static_cast<uint32_t>(std::min<size_t>(text_.size(), UINT32_MAX));
+  const uint32_t at = std::min(begin, size);
+  const auto lines = static_cast<uint32_t>(lineStarts_.size());
+  if (line >= lines || lineStarts_[line] > at)
+    line = 0;
+  // A few lines ahead at most, for a forward walk; else the binary search.
+  for (int step = 0; step < 4 && line + 1 < lines && lineStarts_[line + 1] <= at; ++step)
+    ++line;
+  if (line + 1 < lines && lineStarts_[line + 1] <= at) {
+    SourceRange r = rangeAt(begin, end);
+    line = r.line - firstLine_;
+    return r;
+  }
+  SourceRange r;
+  r.begin = at;
+  r.end = std::clamp(end, at, size);
+  r.line = firstLine_ + line;
+  r.col = at - lineStarts_[line] + 1;
+  return r;
+}
+
 std::string_view SourceBuffer::lineText(uint32_t line) const {
   // `line` is numbered as SourceRange::line is, i.e. from firstLine().
   if (line < firstLine_ || line - firstLine_ >= lineStarts_.size())

@@ -34,6 +34,10 @@ public:
 
   // The 1-based line and column of a byte offset.
   SourceRange rangeAt(uint32_t begin, uint32_t end) const;
+  // The same, for a caller walking the text forwards: `line` (0-based index
+  // of a line start, 0 at first) is where the search starts and is left at
+  // begin's line, so offsets met in order cost O(1) each.
+  SourceRange rangeAt(uint32_t begin, uint32_t end, uint32_t &line) const;
   // The text of a 1-based line, without its newline.
   std::string_view lineText(uint32_t line) const;
   uint32_t lineCount() const { return static_cast<uint32_t>(lineStarts_.size()); }

@@ -424,3 +424,31 @@ TEST_CASE("diagnostics: colour only when asked, and long lines are windowed", "[
   REQUIRE(caret != std::string::npos);
   CHECK(lines[1][caret] == ';');
 }
+
+TEST_CASE("source: rangeAt with a line hint answers as the plain lookup", "[parser]") {
+  // Empty lines, CRLF, a trailing newline and a line far from the last one.
+  std::string text = "a\n\nbb\r\ncube();\n";
+  for (int i = 0; i < 40; ++i)
+    text += std::string(static_cast<size_t>(i % 7), 'x') + "\n";
+  text += "end";
+  const SourceBuffer src("hint.csg", text);
+  auto same = [&](uint32_t begin, uint32_t end, uint32_t &hint) {
+    const SourceRange a = src.rangeAt(begin, end), b = src.rangeAt(begin, end, hint);
+    CHECK(a.begin == b.begin);
+    CHECK(a.end == b.end);
+    CHECK(a.line == b.line);
+    CHECK(a.col == b.col);
+    CHECK(b.line == src.firstLine() + hint);
+  };
+  uint32_t hint = 0;
+  const auto size = static_cast<uint32_t>(text.size());
+  for (uint32_t at = 0; at <= size + 3; ++at) // forwards, and past the end
+    same(at, at + 2, hint);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 2000; ++k) { // jumps either way, a stale or wild hint
+    const uint32_t at = rng() % (size + 5);
+    if (k % 3 == 0)
+      hint = rng() % 1000;
+    same(at, at + rng() % 5, hint);
+  }
+}

@@ -171,3 +171,27 @@ TEST_CASE("robust: every truncation of the examples compiles or reports, never c
   // most cuts land inside a node or a block
   CHECK(failing * 2 > cuts);
 }
+
+TEST_CASE("limits: a compilation that keeps only the scene gives the same scene", "[limits]") {
+  // Keep::SceneOnly frees the AST after checking and the solids after lowering.
+  std::string text = "color(\"red\") difference() {\n  cube(2, center = true);\n  union() {\n";
+  for (int i = 0; i < 40; ++i)
+    text += "    translate([" + std::to_string(i % 5 * 0.3 - 0.6) + ", " + std::to_string(i / 5 * 0.2 - 0.7) +
+            ", 1]) sphere(r = 0.15);\n";
+  text += "  }\n}\nrotate([30, 0, 0]) cylinder(h = 3, r1 = 1, r2 = 0.5);\n";
+  for (bool facets : {false, true}) {
+    CheckOptions options;
+    options.openscadFacets = facets;
+    auto source = std::make_shared<SourceBuffer>("t.csg", text);
+    Compilation all(source), sceneOnly(source);
+    compileSource(all, StopAfter::Lower, options, Keep::AllTrees);
+    compileSource(sceneOnly, StopAfter::Lower, options, Keep::SceneOnly);
+    REQUIRE(all.scene);
+    REQUIRE(sceneOnly.scene);
+    CHECK(ir::dump(*sceneOnly.scene) == ir::dump(*all.scene));
+    CHECK(!all.ast.statements.empty());
+    CHECK(all.checked.root);
+    CHECK(sceneOnly.ast.statements.empty());
+    CHECK(!sceneOnly.checked.root);
+  }
+}
