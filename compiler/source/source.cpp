@@ -16,39 +16,34 @@ SourceBuffer::SourceBuffer(std::string name, std::string text)
 }
 
 SourceRange SourceBuffer::rangeAt(uint32_t begin, uint32_t end) const {
-  const auto size = static_cast<uint32_t>(std::min<size_t>(text_.size(), UINT32_MAX));
-  begin = std::min(begin, size);
-  end = std::clamp(end, begin, size);
   // The last line start not after `begin`.
-  auto it = std::upper_bound(lineStarts_.begin(), lineStarts_.end(), begin);
-  const auto index = static_cast<uint32_t>(it - lineStarts_.begin()) - 1;
-  SourceRange r;
-  r.begin = begin;
-  r.end = end;
-  r.line = firstLine_ + index;
-  r.col = begin - lineStarts_[index] + 1;
-  return r;
+  const uint32_t at = std::min(begin, static_cast<uint32_t>(std::min<size_t>(text_.size(), UINT32_MAX)));
+  auto it = std::upper_bound(lineStarts_.begin(), lineStarts_.end(), at);
+  return rangeOnLine(begin, end, static_cast<uint32_t>(it - lineStarts_.begin()) - 1);
 }
 
 SourceRange SourceBuffer::rangeAt(uint32_t begin, uint32_t end, uint32_t &line) const {
-  const auto size = static_cast<uint32_t>(std::min<size_t>(text_.size(), UINT32_MAX));
-  const uint32_t at = std::min(begin, size);
+  const uint32_t at = std::min(begin, static_cast<uint32_t>(std::min<size_t>(text_.size(), UINT32_MAX)));
   const auto lines = static_cast<uint32_t>(lineStarts_.size());
   if (line >= lines || lineStarts_[line] > at)
     line = 0;
   // A few lines ahead at most, for a forward walk; else the binary search.
   for (int step = 0; step < 4 && line + 1 < lines && lineStarts_[line + 1] <= at; ++step)
     ++line;
-  if (line + 1 < lines && lineStarts_[line + 1] <= at) {
-    SourceRange r = rangeAt(begin, end);
-    line = r.line - firstLine_;
-    return r;
-  }
+  if (line + 1 < lines && lineStarts_[line + 1] <= at)
+    line = static_cast<uint32_t>(std::upper_bound(lineStarts_.begin(), lineStarts_.end(), at) - lineStarts_.begin()) - 1;
+  return rangeOnLine(begin, end, line);
+}
+
+SourceRange SourceBuffer::rangeOnLine(uint32_t begin, uint32_t end, uint32_t index) const {
+  const auto size = static_cast<uint32_t>(std::min<size_t>(text_.size(), UINT32_MAX));
+  begin = std::min(begin, size);
+  end = std::clamp(end, begin, size);
   SourceRange r;
-  r.begin = at;
-  r.end = std::clamp(end, at, size);
-  r.line = firstLine_ + line;
-  r.col = at - lineStarts_[line] + 1;
+  r.begin = begin;
+  r.end = end;
+  r.line = firstLine_ + index;
+  r.col = begin - lineStarts_[index] + 1;
   return r;
 }
 

@@ -48,6 +48,8 @@ public:
   uint32_t firstLine() const { return firstLine_; }
 
 private:
+  // The range [begin, end) (clamped to the text) with begin on line `index`.
+  SourceRange rangeOnLine(uint32_t begin, uint32_t end, uint32_t index) const;
   std::string name_;
   std::string text_;
   std::vector<uint32_t> lineStarts_;

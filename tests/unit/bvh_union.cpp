@@ -122,6 +122,21 @@ TEST_CASE("bvh: binned SAH builder invariants", "[bvh]") {
   std::vector<int> items;
   ir::buildBvh(same, bvh, items);
   checkBvh(same, bvh, items);
+  // Boxes that all fill nearly the same cube: no split lowers the SAH cost,
+  // so leaves grow past kBvhLeafItems, and are still split past the bound.
+  std::mt19937 jitter(11);
+  std::uniform_real_distribution<double> small(0, 0.01);
+  std::vector<Box> overlapping;
+  for (int i = 0; i < 60; ++i) {
+    const Real dx = small(jitter), dy = small(jitter), dz = small(jitter);
+    overlapping.push_back(Box{{dx, dy, dz}, {1 + dx, 1 + dy, 1 + dz}});
+  }
+  ir::buildBvh(overlapping, bvh, items);
+  checkBvh(overlapping, bvh, items);
+  int largest = 0;
+  for (const ir::BvhNode &n : bvh)
+    largest = std::max(largest, n.count);
+  CHECK(largest > ir::kBvhLeafItems);
 }
 
 TEST_CASE("bvh: built for large bounded unions only", "[bvh]") {
