@@ -12,6 +12,11 @@ target_link_libraries(csgc_jit_bench PRIVATE csgc_pipeline csgc_interp csgc_jit 
 # rate as scenes grow (tools/gen_spheres.py), optionally against Embree 3.
 add_executable(csgc_scale_bench scale_bench.cpp)
 target_link_libraries(csgc_scale_bench PRIVATE csgc_pipeline csgc_interp csgc_allocator)
+# csgc_scale_bench_jit FILE.csg --jit: the same, with the JIT's rate (LLVM
+# linked in, so its max RSS is not the interpreter's).
+add_executable(csgc_scale_bench_jit scale_bench.cpp)
+target_compile_definitions(csgc_scale_bench_jit PRIVATE CSGC_SCALE_JIT)
+target_link_libraries(csgc_scale_bench_jit PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_allocator)
 find_library(CSGC_EMBREE3 embree3)
 find_path(CSGC_EMBREE3_INCLUDE embree3/rtcore.h)
 if(CSGC_EMBREE3 AND CSGC_EMBREE3_INCLUDE)

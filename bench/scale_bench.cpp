@@ -1,5 +1,5 @@
 // scale_bench.cpp: how compile time, memory and ray cost grow with a scene's
-// size (csgc_scale_bench FILE.csg [--size 512] [--threads 2] [--embree]).
+// size (csgc_scale_bench FILE.csg [--size 512] [--threads 2] [--jit] [--embree]).
 //
 // One scene per process, so the max RSS is this scene's. Compile time is
 // source -> IR (BVHs included) -> interpreter ready. Rays: a size x size
@@ -7,8 +7,18 @@
 // rows split over the threads. With --embree, the same rays through Embree 3
 // (RTC_GEOMETRY_TYPE_SPHERE_POINT over the IR's unmapped sphere leaves), its
 // build time, and how many rays the two disagree on (hit vs miss, or t
-// farther apart than 1e-4 relative). Last, the malloc it ran on.
+// farther apart than 1e-4 relative). With --jit (only in csgc_scale_bench_jit,
+// the same source linked with LLVM, which adds some 45 MiB to the max RSS,
+// so csgc_scale_bench reports the interpreter's memory alone), the same rays
+// through the JIT's phi f32 (-O3; its large unions as tables,
+// compiler/jit/tables.h): its compile time (IR -> a callable phi f32) and
+// rate, and on how many rays its t is not the interpreter's bit for bit; or
+// jit=refused (the reason on stderr) when the JIT does not take the scene.
+// Last, the malloc it ran on.
 #include "compiler/interp/interpreter.h"
+#ifdef CSGC_SCALE_JIT
+#include "compiler/jit/jit.h"
+#endif
 #include "compiler/pipeline/pipeline.h"
 
 #include <algorithm>
@@ -88,7 +98,7 @@ int main(int argc, char **argv) {
   }
   std::string path = argv[1];
   int size = 512, threads = 2;
-  bool embree = false;
+  bool embree = false, withJit = false;
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
       size = std::atoi(argv[++i]);
@@ -96,6 +106,8 @@ int main(int argc, char **argv) {
       threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--embree"))
       embree = true;
+    else if (!std::strcmp(argv[i], "--jit"))
+      withJit = true;
   }
 
   auto c0 = Clock::now();
@@ -131,6 +143,41 @@ int main(int argc, char **argv) {
               "trace_s=%.4f mrays_s=%.3f hits=%zu",
               path.c_str(), comp.scene->leaves.size(), comp.scene->nodes.size(), seconds(c0, c1),
               seconds(c1, c2), seconds(c0, c2), rssCompile, traceS, rays / traceS / 1e6, hits);
+
+#ifdef CSGC_SCALE_JIT
+  if (withJit) {
+    auto j0 = Clock::now();
+    std::string jitError;
+    std::unique_ptr<Backend> jit = jit::compileScene(*comp.scene, {}, &jitError);
+    if (jit) { // phi f32 compiles on its first call: make that call here
+      const float o[3] = {0, 0, 5}, d[3] = {0, 0, -1};
+      jit->table().phi_f32(jit->table().self, o, d, 0.0f);
+    }
+    auto j1 = Clock::now();
+    if (!jit) {
+      std::fprintf(stderr, "csgc_scale_bench: the JIT refused the scene: %s\n", jitError.c_str());
+      std::printf(" jit=refused");
+    } else {
+      const csgc_scene &tab = jit->table();
+      std::vector<float> tj(ts.size());
+      double jitS = overRows(size, threads, [&](int y) {
+        for (int x = 0; x < size; ++x) {
+          float o[3], d[3];
+          cam.ray(x, y, o, d);
+          tj[static_cast<size_t>(y) * size + x] = tab.phi_f32(tab.self, o, d, 0.0f);
+        }
+      });
+      size_t differ = 0;
+      for (size_t i = 0; i < ts.size(); ++i)
+        differ += !(tj[i] == ts[i]);
+      std::printf(" jit_compile_s=%.4f jit_trace_s=%.4f jit_mrays_s=%.3f jit_differ=%zu", seconds(j0, j1), jitS,
+                  rays / jitS / 1e6, differ);
+    }
+  }
+#else
+  if (withJit)
+    std::printf(" jit=unavailable");
+#endif
 
 #ifdef CSGC_HAVE_EMBREE
   if (embree) {

@@ -46,15 +46,17 @@ bool parseEngine(const std::string &name, EngineKind *out) {
   return true;
 }
 
-// The JIT unrolls every leaf, so its compile time grows with the leaf count
-// (a 221-leaf scene took about 100 s under load) while the interpreter's BVH
-// keeps large unions cheap per ray; past this many leaves it wins overall.
+// The JIT unrolls every leaf outside its tables (jit::unrolledLeaves), so its
+// compile time grows with their count (a 221-leaf scene took about 100 s
+// under load) while the interpreter's BVH keeps large unions cheap per ray;
+// past this many unrolled leaves it wins overall.
 std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, const BackendUse &use) {
-  if (kind == EngineKind::Jit && scene.leaves.size() > use.maxJitLeaves) {
+  const size_t unrolled = kind == EngineKind::Jit ? jit::unrolledLeaves(scene) : 0;
+  if (kind == EngineKind::Jit && unrolled > use.maxJitLeaves) {
     std::fprintf(stderr,
-                 "csgc: note: %zu leaves is more than the JIT compiles quickly (%zu); using the "
-                 "interpreter\n",
-                 scene.leaves.size(), use.maxJitLeaves);
+                 "csgc: note: %zu leaves outside tables is more than the JIT compiles quickly (%zu); using "
+                 "the interpreter\n",
+                 unrolled, use.maxJitLeaves);
     kind = EngineKind::Interp;
   }
   if (kind == EngineKind::Jit) {

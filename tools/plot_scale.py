@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """plot_scale.py CURVE.txt OUT.png: tools/scale_table.sh's growth curves.
 
-CURVE.txt has one `N compile_s csgc_mrays embree_mrays` line per scene size.
-Left: primary-ray rate against N for csgc and Embree 3; right: csgc's
-compile time against N (log-log)."""
+CURVE.txt has one `N compile_s csgc_mrays embree_mrays jit_mrays` line per
+scene size (jit_mrays "-" where the JIT refused the scene). Left:
+primary-ray rate against N for csgc's interpreter and JIT and Embree 3;
+right: csgc's compile time against N (log-log)."""
 import sys
 
 import matplotlib
@@ -13,10 +14,13 @@ import matplotlib.pyplot as plt
 
 
 def main():
-    rows = [list(map(float, line.split())) for line in open(sys.argv[1]) if line.strip()]
+    rows = [[float(v) if v != "-" else None for v in line.split()] for line in open(sys.argv[1]) if line.strip()]
     n = [r[0] for r in rows]
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
     a.loglog(n, [r[2] for r in rows], "o-", label="csgc (exact CSG, interpreter)")
+    jit = [(r[0], r[4]) for r in rows if len(r) > 4 and r[4] is not None]
+    if jit:
+        a.loglog([p[0] for p in jit], [p[1] for p in jit], "^-", label="csgc (exact CSG, JIT tables)")
     a.loglog(n, [r[3] for r in rows], "s--", label="Embree 3 (spheres only)")
     a.set_xlabel("spheres N")
     a.set_ylabel("primary rays / s (millions)")

@@ -3,8 +3,10 @@
 # 1. N random spheres (tools/gen_spheres.py), N = 1 .. 1e5: csgc's compile
 #    time (source -> IR with BVHs -> interpreter ready), peak memory and
 #    primary-ray rate against Embree 3 on the same rays (csgc_scale_bench
-#    --embree: 512x512 camera rays framing [-1,1]^3), best of 3 runs each;
-#    a Markdown table, and a plot of both curves (tools/plot_scale.py).
+#    --embree: 512x512 camera rays framing [-1,1]^3), the interpreter's and,
+#    from csgc_scale_bench_jit --jit, the JIT's phi (its compile time too;
+#    "refused" where the JIT does not take the scene), best of 3 runs each; a Markdown table, and a plot of
+#    the curves (tools/plot_scale.py).
 # 2. OpenSCAD's Menger sponge (example024, level 3) and the next level
 #    (-D n=4): leaves, front-end time and `csgc render --stats` trace time at
 #    1024x768, 1 sample, on 1 and THREADS threads (best of 3).
@@ -19,22 +21,34 @@ py=/usr/bin/python3
 "$py" "$here/tools/gen_spheres.py" --all "$work"
 
 field() { sed -n "s/.* $1=\\([^ ]*\\).*/\\1/p"; }
-echo "| N | compile s | max RSS MiB | csgc Mrays/s | Embree Mrays/s | csgc/Embree | hit/miss or t disagreements |"
-echo "|---|---|---|---|---|---|---|"
+echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
 : >"$work/curve.txt"
 for n in 1 10 100 1000 10000 100000; do
-  best=""
+  best="" bestJit=""
   for run in 1 2 3; do
     line=$("$build/bench/csgc_scale_bench" "$work/spheres_$n.csg" --embree --threads "$threads")
+    line="$line $("$build/bench/csgc_scale_bench_jit" "$work/spheres_$n.csg" --jit --threads "$threads" 2>/dev/null |
+      grep -o 'jit[_=][^ ]*' | tr '\n' ' ')"
     rate=$(field mrays_s <<<" $line")
     if [ -z "$best" ] || awk -v a="$rate" -v b="$(field mrays_s <<<" $best")" 'BEGIN { exit !(a > b) }'; then
       best=$line
     fi
+    jr=$(field jit_mrays_s <<<" $line")
+    if [ -n "$jr" ] && { [ -z "$bestJit" ] || awk -v a="$jr" -v b="$(field jit_mrays_s <<<" $bestJit")" 'BEGIN { exit !(a > b) }'; }; then
+      bestJit=$line
+    fi
   done
   c=$(field compile_s <<<" $best"); m=$(field rss_mib <<<" $best"); r=$(field mrays_s <<<" $best")
   e=$(field embree_mrays_s <<<" $best"); d=$(field disagree <<<" $best")
-  echo "| $n | $c | $m | $r | $e | $(awk -v a="$r" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d |"
-  echo "$n $c $r $e" >>"$work/curve.txt"
+  if [ -n "$bestJit" ]; then
+    jc=$(field jit_compile_s <<<" $bestJit"); jr=$(field jit_mrays_s <<<" $bestJit"); jd=$(field jit_differ <<<" $bestJit")
+  else
+    jc=refused jr=- jd=-
+  fi
+  top=$(awk -v a="$r" -v b="$jr" 'BEGIN { print (b != "-" && b + 0 > a + 0) ? b : a }')
+  echo "| $n | $c | $m | $r | $jc | $jr | $e | $(awk -v a="$top" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d | $jd |"
+  echo "$n $c $r $e $jr" >>"$work/curve.txt"
 done
 echo
 echo "malloc: $(field malloc <<<" $best")"

@@ -15,20 +15,8 @@ namespace {
 
 using kernels::Span;
 
-// Boxes are rounded outwards when narrowed to T, so a conservative box in
-// extended precision stays conservative.
-template <class T> T roundDown(ir::Real v) {
-  T x = static_cast<T>(v);
-  if (static_cast<ir::Real>(x) > v)
-    x = std::nextafter(x, -std::numeric_limits<T>::infinity());
-  return x;
-}
-template <class T> T roundUp(ir::Real v) {
-  T x = static_cast<T>(v);
-  if (static_cast<ir::Real>(x) < v)
-    x = std::nextafter(x, std::numeric_limits<T>::infinity());
-  return x;
-}
+using ir::roundDown;
+using ir::roundUp;
 
 // Scratch space reused by every call on this thread: calls on different
 // threads never share it, and one call never nests another.
@@ -456,32 +444,16 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       bs.hits.push_back(c);
   };
 
-  // A BVH in a frame: the line mapped into it (o' = R o, d' = R d, the same
-  // t), and every box widened per axis by a bound on the mapping's rounding
-  // at any t where the line is in the union's world box: 8 u (|R| |o| +
-  // tm |R| |d|), twice gamma(3) for the dot products plus u for R's own
-  // rounding to T, with |t| <= tm = (|o - c|_1 + h1) / |d|_inf there. The
-  // JIT (codegen.cpp, frameLine) widens by the same bound.
+  // A BVH in a frame: the line mapped into it and every box widened by the
+  // bound on the mapping's rounding (kernels::mapLineToFrame, which the JIT's
+  // tables use too; codegen.cpp's frameLine emits the same bound).
   const NodeT &self = nodes_[i];
   const bool framed = self.frame >= 0;
   T fo[3], fd[3], finv[3], pad[3] = {0, 0, 0};
   kernels::LineBoxes<T> frameBoxes; // set only when framed
   if (framed) {
-    const T u = std::numeric_limits<T>::epsilon() / 2;
     const FrameT &f = frames_[self.frame];
-    const T *o = line.o, *d = line.d;
-    const T tm = (std::fabs(o[0] - f.c[0]) + std::fabs(o[1] - f.c[1]) + std::fabs(o[2] - f.c[2]) + f.h1) /
-                 std::max({std::fabs(d[0]), std::fabs(d[1]), std::fabs(d[2])});
-    for (int k = 0; k < 3; ++k) {
-      fo[k] = f.r[k][0] * o[0] + f.r[k][1] * o[1] + f.r[k][2] * o[2];
-      fd[k] = f.r[k][0] * d[0] + f.r[k][1] * d[1] + f.r[k][2] * d[2];
-      finv[k] = T(1) / fd[k];
-      const T ao = f.abs[k][0] * std::fabs(o[0]) + f.abs[k][1] * std::fabs(o[1]) + f.abs[k][2] * std::fabs(o[2]);
-      const T ad = f.abs[k][0] * std::fabs(d[0]) + f.abs[k][1] * std::fabs(d[1]) + f.abs[k][2] * std::fabs(d[2]);
-      pad[k] = 8 * u * (ao + tm * ad);
-      if (!(pad[k] < kInf)) // NaN or inf (a zero direction): boxes of all space
-        pad[k] = kInf;
-    }
+    kernels::mapLineToFrame(f.r, f.abs, f.c, f.h1, line.o, line.d, fo, fd, finv, pad);
     frameBoxes = kernels::LineBoxes<T>(fo, fd, finv);
     frameBoxes.widen(pad);
   }
@@ -537,16 +509,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       T n0, n1;
       bool h0 = meets(bvh_[bn.left].box, n0);
       bool h1 = meets(bvh_[bn.right].box, n1);
-      // Push the farther first so the nearer is visited next.
-      if (h0 && h1 && n0 <= n1) {
-        stack[top++] = {bn.right, n1};
-        stack[top++] = {bn.left, n0};
-      } else {
-        if (h0)
-          stack[top++] = {bn.left, n0};
-        if (h1)
-          stack[top++] = {bn.right, n1};
-      }
+      kernels::pushNearerLast(stack, top, bn.left, h0, n0, bn.right, h1, n1);
       continue;
     }
     for (int k = bn.first; k < bn.first + bn.count; ++k) {

@@ -20,6 +20,7 @@
 #include "compiler/source/source.h"
 
 #include <array>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -33,6 +34,21 @@ using Vec3 = std::array<Real, 3>;
 using Affine = std::array<std::array<Real, 4>, 3>;
 
 constexpr Real kInf = std::numeric_limits<Real>::infinity();
+
+// A box bound narrowed to T outward (one rounding, then a step out when it
+// went the wrong way), so a conservative box stays conservative in T.
+template <class T> T roundDown(Real v) {
+  T x = static_cast<T>(v);
+  if (static_cast<Real>(x) > v)
+    x = std::nextafter(x, -std::numeric_limits<T>::infinity());
+  return x;
+}
+template <class T> T roundUp(Real v) {
+  T x = static_cast<T>(v);
+  if (static_cast<Real>(x) < v)
+    x = std::nextafter(x, std::numeric_limits<T>::infinity());
+  return x;
+}
 
 struct Box {
   Vec3 lo{kInf, kInf, kInf};  // empty by default

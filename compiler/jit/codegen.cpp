@@ -8,6 +8,7 @@
 // kernels to the scene. Only `contract` is ever set as a fast-math flag
 // (with the FMA option): slabs and half-spaces rely on IEEE infinities.
 #include "compiler/jit/codegen.h"
+#include "compiler/jit/tables.h"
 #include "runtime/kernels/kernels.h"
 
 #include <llvm/Bitcode/BitcodeReader.h>
@@ -45,25 +46,22 @@ struct Kernels {
   Function *convexBegin, *convexAdd, *convexEnd;
   Function *unite, *intersect, *subtract;
   Function *firstCrossing, *crossingList;
+  Function *tableSpheres, *tablePolys, *tableNormal, *windowedFirst, *tableFirstSpheres, *tableFirstPolys;
 };
+
+// The most stack one generated function may take for its span buffers
+// (static allocas): well inside the 4 MiB of a TBB worker's stack. A scene
+// that needs more (a table union of many thousand children) is refused and
+// the tools use the interpreter.
+constexpr uint64_t kMaxFrameBytes = 1u << 20;
 
 // Rounds a folded parameter to the engine's precision the way the
 // interpreter does (one rounding, to nearest).
 template <class T> double toT(ir::Real v) { return static_cast<double>(static_cast<T>(v)); }
 
-// A box bound rounded outward, so the rounded box still holds the solid.
-template <class T> double boundDown(ir::Real v) {
-  T r = static_cast<T>(v);
-  if (static_cast<ir::Real>(r) > v)
-    r = std::nextafter(r, -std::numeric_limits<T>::infinity());
-  return static_cast<double>(r);
-}
-template <class T> double boundUp(ir::Real v) {
-  T r = static_cast<T>(v);
-  if (static_cast<ir::Real>(r) < v)
-    r = std::nextafter(r, std::numeric_limits<T>::infinity());
-  return static_cast<double>(r);
-}
+// A box bound rounded outward (ir::roundDown, ir::roundUp), as a constant.
+template <class T> double boundDown(ir::Real v) { return static_cast<double>(ir::roundDown<T>(v)); }
+template <class T> double boundUp(ir::Real v) { return static_cast<double>(ir::roundUp<T>(v)); }
 
 bool allInfinite(const ir::Box &b) {
   for (int i = 0; i < 3; ++i)
@@ -100,22 +98,34 @@ public:
         sum += std::max(1, S.nodes[c].maxSpans);
       capacity[i] = std::max({1, S.nodes[i].maxSpans, sum});
     }
+    tableOf.assign(S.nodes.size(), nullptr);
   }
 
   Error emit() {
     if (Error e = findKernels())
       return e;
+    emitTables();
     auto want = [&](int i) { return (opt.entries >> i) & 1u; };
-    Function *eval = want(0) || want(1) || want(2) ? emitEval() : nullptr;
-    Function *evalLane = want(3) || want(4) ? emitEvalLane() : nullptr;
+    const bool packets = want(3) || want(4);
+    // With tables, the packet entry points run the scalar evaluation per
+    // lane; a scene that is one table union finds first crossings without
+    // eval (kernels::tableFirst), so only crossings needs it.
+    const bool rootTable = S.root >= 0 && tableOf[S.root];
+    const bool firstNeedsEval = !rootTable && (want(0) || want(1) || (packets && anyTable));
+    Function *eval = want(2) || firstNeedsEval ? emitEval() : nullptr;
+    Function *evalLane = packets && !anyTable ? emitEvalLane() : nullptr;
     Function *prepare = evalLane ? emitPreparePacket() : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
     Function *phi = want(0) ? emitPhi(eval) : nullptr;
     Function *hit = want(1) ? emitHit(eval, normal) : nullptr;
     Function *crossings = want(2) ? emitCrossings(eval, normal) : nullptr;
-    Function *phiPacket = want(3) ? emitPhiPacket(prepare, evalLane) : nullptr;
-    Function *hitPacket = want(4) ? emitHitPacket(prepare, evalLane, normal) : nullptr;
+    Function *phiPacket = want(3) ? emitPhiPacket(eval, prepare, evalLane) : nullptr;
+    Function *hitPacket = want(4) ? emitHitPacket(eval, prepare, evalLane, normal) : nullptr;
     Function *entries[] = {phi, hit, crossings, phiPacket, hitPacket};
+    if (frameTooLarge)
+      return internalError("the scene's span buffers need " + Twine(frameTooLarge >> 10) +
+                           " KiB of stack in one function, more than the " + Twine(kMaxFrameBytes >> 10) +
+                           " KiB generated code may use");
     if (opt.jitThunks) {
       // Only the thunks are looked up; the entries stay internal so that
       // modules compiled for different entry points never clash.
@@ -145,6 +155,19 @@ private:
   int width;
   Kernels k{};
   std::vector<int> capacity; // spans each node's output buffer holds
+  // Per node: the constant TableUnion of a union emitted as tables (else null).
+  std::vector<GlobalVariable *> tableOf;
+  bool anyTable = false;
+  // A table union below the root: phi and hit evaluate in windows
+  // (kernels::windowedFirst) of the root's box.
+  GlobalVariable *rootBox = nullptr;
+  struct TableInfo {
+    int kind = 0, firstPart = 0, partCount = 0;
+    uint64_t scratchBytes = 0, firstScratchBytes = 0; // tableUnion's, tableFirst's
+  };
+  std::vector<TableInfo> tableInfo; // by node, where tableOf is set
+  uint64_t frameBytes = 0, frameTooLarge = 0; // of the function being emitted
+  uint64_t evalFrameBytes = 0;                 // eval's, once emitted
 
   // The function being emitted.
   Function *F = nullptr;
@@ -178,6 +201,12 @@ private:
         {"difference", &k.subtract},
         {"first_crossing", &k.firstCrossing},
         {"crossing_list", &k.crossingList},
+        {"table_spheres", &k.tableSpheres},
+        {"table_polys", &k.tablePolys},
+        {"table_normal", &k.tableNormal},
+        {"windowed_first", &k.windowedFirst},
+        {"table_first_spheres", &k.tableFirstSpheres},
+        {"table_first_polys", &k.tableFirstPolys},
     };
     for (auto &[base, slot] : all)
       if (Error e = get(base, *slot))
@@ -196,11 +225,16 @@ private:
                          fname, M);
     F->addFnAttr(Attribute::NoUnwind);
     B.SetInsertPoint(BasicBlock::Create(C, "entry", F));
+    // Functions emitted after eval may call it: its frame counts with theirs.
+    frameBytes = evalFrameBytes;
     return F;
   }
 
   // Stack arrays live in the entry block, so they are static allocas.
   Value *stackArray(Type *ty, int count, const Twine &label) {
+    frameBytes += M.getDataLayout().getTypeAllocSize(ty) * static_cast<uint64_t>(count);
+    if (frameBytes > kMaxFrameBytes)
+      frameTooLarge = std::max(frameTooLarge, frameBytes);
     IRBuilder<> entry(&F->getEntryBlock(), F->getEntryBlock().begin());
     return entry.CreateAlloca(ArrayType::get(ty, count), nullptr, label);
   }
@@ -270,6 +304,10 @@ private:
   // node() reaches them instead (lazily: an empty intersection stops early).
   bool scalarEval = false;
   Value *rayO = nullptr, *rayD = nullptr;
+  // eval's tmin and firstOnly: a root table union needs only the crossing
+  // at or after tmin when firstOnly is 1 (phi, hit).
+  Value *evalTmin = nullptr, *evalFirstOnly = nullptr;
+  Value *evalWlo = nullptr, *evalWhi = nullptr; // the window a table below the root looks in
   Value *ray[3] = {}, *dir[3] = {}, *inv[3] = {};
 
   double boxLo(const ir::Box &box, int i) const {
@@ -444,6 +482,8 @@ private:
       return int32(0);
     if (ch.size() == 1)
       return node(ch[0], dest, covered);
+    if (GlobalVariable *table = tableOf[&n - S.nodes.data()])
+      return tableUnion(n, table, dest);
     if (unrollsBvh(n))
       return bvhUnion(n, dest, covered);
     BasicBlock *done = BasicBlock::Create(C, "bool.done", F);
@@ -500,6 +540,79 @@ private:
     for (auto &[bb, v] : incoming)
       phi->addIncoming(v, bb);
     return phi;
+  }
+
+  // --- unions as tables (tables.h) --------------------------------------------
+
+  void emitTables() {
+    tableInfo.assign(S.nodes.size(), {});
+    for (size_t i = 0; i < S.nodes.size(); ++i) {
+      if (tableKind(S, static_cast<int>(i)) < 0)
+        continue;
+      if (f32)
+        emitTable(buildTable<float>(S, static_cast<int>(i)), i);
+      else
+        emitTable(buildTable<double>(S, static_cast<int>(i)), i);
+    }
+  }
+
+  // The tables as private constants and the kernels::TableUnion over them.
+  template <class R> void emitTable(const TableData<R> &t, size_t i) {
+    const std::string base = opt.prefix + "_table" + std::to_string(i) + "_" + suffix;
+    auto bytes = [&](const void *p, size_t n, const char *what) -> Constant * {
+      if (n == 0)
+        return ConstantPointerNull::get(ptr);
+      Constant *init = ConstantDataArray::get(C, ArrayRef<uint8_t>(static_cast<const uint8_t *>(p), n));
+      auto *g = new GlobalVariable(M, init->getType(), true, GlobalValue::PrivateLinkage, init, base + what);
+      g->setAlignment(Align(16));
+      return g;
+    };
+    const bool spheres = t.kind == kernels::kTableSpheres;
+    const size_t items = spheres ? t.spheres.size() : t.polys.size();
+    Constant *fields[] = {
+        bytes(t.nodes.data(), t.nodes.size() * sizeof(t.nodes[0]), ".nodes"),
+        spheres ? bytes(t.spheres.data(), items * sizeof(t.spheres[0]), ".items")
+                : bytes(t.polys.data(), items * sizeof(t.polys[0]), ".items"),
+        bytes(t.parts.data(), t.parts.size() * sizeof(t.parts[0]), ".parts"),
+        t.framed ? bytes(&t.frame, sizeof(t.frame), ".frame") : ConstantPointerNull::get(ptr),
+        cast<Constant>(int32(t.kind)),
+        cast<Constant>(int32(static_cast<int>(t.nodes.size()))),
+        cast<Constant>(int32(static_cast<int>(items))),
+        cast<Constant>(int32(t.depth)),
+        cast<Constant>(int32(t.firstPart)),
+        cast<Constant>(int32(static_cast<int>(t.parts.size()))),
+    };
+    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32});
+    tableOf[i] = new GlobalVariable(M, ty, true, GlobalValue::PrivateLinkage, ConstantStruct::get(ty, fields), base);
+    tableInfo[i] = {t.kind, t.firstPart, static_cast<int>(t.parts.size()), t.scratchBytes(),
+                    kernels::tableFirstScratchBytes<R>(t.depth)};
+    anyTable = true;
+    if (static_cast<int>(i) != S.root && !rootBox) {
+      const ir::Box &b = S.nodes[S.root].bounds;
+      std::vector<Constant *> v;
+      for (int a = 0; a < 6; ++a)
+        v.push_back(ConstantFP::get(T, a < 3 ? boxLo(b, a) : boxHi(b, a - 3)));
+      auto *ty = ArrayType::get(T, 6);
+      rootBox = new GlobalVariable(M, ty, true, GlobalValue::PrivateLinkage, ConstantArray::get(ty, v),
+                                   opt.prefix + "_root_box_" + suffix);
+    }
+  }
+
+  // The kernel's walk of a union's tables (scalar evaluation only: with
+  // tables the packets evaluate lane by lane), its scratch on the stack.
+  Value *tableUnion(const ir::Node &n, GlobalVariable *table, Value *dest) {
+    const int i = static_cast<int>(&n - S.nodes.data());
+    const TableInfo &info = tableInfo[i];
+    const uint64_t need = info.scratchBytes;
+    auto *scratch = cast<AllocaInst>(
+        stackArray(Type::getInt8Ty(C), need > kMaxFrameBytes ? 1 : static_cast<int>(need), "table.scratch"));
+    if (need > kMaxFrameBytes)
+      frameTooLarge = std::max(frameTooLarge, frameBytes + need);
+    scratch->setAlignment(Align(16));
+    Value *firstOnly = i == S.root ? evalFirstOnly : int32(0);
+    Function *walk = info.kind == kernels::kTableSpheres ? k.tableSpheres : k.tablePolys;
+    Value *wlo = i == S.root ? lit(-INFINITY) : evalWlo, *whi = i == S.root ? lit(INFINITY) : evalWhi;
+    return B.CreateCall(walk, {table, rayO, rayD, evalTmin, firstOnly, wlo, whi, extent(), dest, scratch});
   }
 
   // A union with a BVH (compiler/ir/bvh.h): its hierarchy unrolled, each
@@ -625,9 +738,13 @@ private:
 
   // int32 eval(const T o[3], const T d[3], Span *out): the scene's spans.
   Function *emitEval() {
-    begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr}, true);
+    begin(opt.prefix + "_eval_" + suffix, i32, {ptr, ptr, ptr, T, i32, T, T}, true);
     rayO = F->getArg(0);
     rayD = F->getArg(1);
+    evalTmin = F->getArg(3);
+    evalFirstOnly = F->getArg(4);
+    evalWlo = F->getArg(5);
+    evalWhi = F->getArg(6);
     for (int c = 0; c < 3; ++c) {
       ray[c] = load(rayO, c);
       dir[c] = load(rayD, c);
@@ -639,6 +756,7 @@ private:
     Value *count = S.root >= 0 ? node(S.root, F->getArg(2), nullptr) : int32(0);
     scalarEval = false;
     B.CreateRet(count);
+    evalFrameBytes = frameBytes;
     return F;
   }
 
@@ -942,9 +1060,32 @@ private:
     for (int i = 0; i < 3; ++i)
       store(B.CreateFAdd(load(o, i), B.CreateFMul(t, load(d, i))), x, i);
     Value *flipped = B.CreateICmpNE(B.CreateAnd(tag, int32(1)), int32(0));
+    Value *part = B.CreateAShr(tag, int32(1));
+    // A table's parts: its kernel reads them from the table.
+    std::vector<char> tabled(S.leaves.size(), 0);
+    for (size_t i = 0; i < S.nodes.size(); ++i) {
+      if (!tableOf[i])
+        continue;
+      for (int c : S.nodes[i].children)
+        tabled[S.nodes[c].leaf] = 1;
+      const TableInfo &info = tableInfo[i];
+      BasicBlock *in = BasicBlock::Create(C, "table.part", F), *next = BasicBlock::Create(C, "table.next", F);
+      Value *rel = B.CreateSub(part, int32(info.firstPart));
+      B.CreateCondBr(B.CreateICmpULT(rel, int32(info.partCount)), in, next);
+      B.SetInsertPoint(in);
+      Value *leafId = B.CreateCall(k.tableNormal, {tableOf[i], rel, x, local});
+      for (int j = 0; j < 3; ++j) {
+        Value *v = load(local, j);
+        store(B.CreateSelect(flipped, B.CreateFNeg(v), v), out, j);
+      }
+      B.CreateRet(leafId);
+      B.SetInsertPoint(next);
+    }
     BasicBlock *none = BasicBlock::Create(C, "no.part", F);
-    SwitchInst *sw = B.CreateSwitch(B.CreateAShr(tag, int32(1)), none, S.partCount());
+    SwitchInst *sw = B.CreateSwitch(part, none, S.partCount());
     for (const ir::Leaf &leaf : S.leaves) {
+      if (tabled[leaf.id])
+        continue;
       for (size_t i = 0; i < leaf.parts.size(); ++i) {
         int part = leaf.firstPart + static_cast<int>(i);
         BasicBlock *bb = BasicBlock::Create(C, "part", F);
@@ -987,27 +1128,44 @@ private:
 
   // --- entry points -----------------------------------------------------------
 
-  // Evaluates the scene for the scalar ray (o, d) into a root-sized stack array.
-  std::pair<Value *, Value *> evalInto(Function *eval, Value *o, Value *d) {
+  // Evaluates the scene for the scalar ray (o, d) into a root-sized stack
+  // array; firstOnly: only the first crossing at or after tmin is read.
+  std::pair<Value *, Value *> evalInto(Function *eval, Value *o, Value *d, Value *tmin, bool firstOnly) {
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
-    return {spans, B.CreateCall(eval, {o, d, spans})};
+    return {spans, B.CreateCall(eval, {o, d, spans, tmin, int32(firstOnly), lit(-INFINITY), lit(INFINITY)})};
+  }
+
+  // The scene's first crossing at or after tmin for the ray (o, d), its tag
+  // and direction into the slots.
+  Value *firstOf(Function *eval, Value *o, Value *d, Value *tmin, Value *tag, Value *entering) {
+    if (S.root >= 0 && tableOf[S.root]) { // the scene is one table union
+      const TableInfo &info = tableInfo[S.root];
+      auto *scratch = cast<AllocaInst>(stackArray(Type::getInt8Ty(C), static_cast<int>(info.firstScratchBytes),
+                                                  "table.first"));
+      scratch->setAlignment(Align(16));
+      Function *walk = info.kind == kernels::kTableSpheres ? k.tableFirstSpheres : k.tableFirstPolys;
+      return B.CreateCall(walk, {tableOf[S.root], o, d, tmin, extent(), tag, entering, scratch});
+    }
+    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
+    if (rootBox)
+      return B.CreateCall(k.windowedFirst, {eval, o, d, spans, tmin, extent(), rootBox, tag, entering});
+    Value *count = B.CreateCall(eval, {o, d, spans, tmin, int32(1), lit(-INFINITY), lit(INFINITY)});
+    return B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering});
   }
 
   Function *emitPhi(Function *eval) {
     begin(name("phi"), T, {ptr, ptr, T}, false);
     Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2);
-    auto [spans, count] = evalInto(eval, o, d);
     Value *tag = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
-    B.CreateRet(B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering}));
+    B.CreateRet(firstOf(eval, o, d, tmin, tag, entering));
     return F;
   }
 
   Function *emitHit(Function *eval, Function *normal) {
     begin(name("hit"), i32, {ptr, ptr, T, ptr}, false);
     Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2), *out = F->getArg(3);
-    auto [spans, count] = evalInto(eval, o, d);
     Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
-    Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tagSlot, entering});
+    Value *t = firstOf(eval, o, d, tmin, tagSlot, entering);
     Value *tag = B.CreateLoad(i32, tagSlot);
     BasicBlock *hitBB = BasicBlock::Create(C, "hit", F), *miss = BasicBlock::Create(C, "miss", F);
     B.CreateCondBr(B.CreateICmpSGE(tag, int32(0)), hitBB, miss);
@@ -1032,7 +1190,7 @@ private:
     begin(name("crossings"), i32, {ptr, ptr, T, ptr, i32}, false);
     Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2), *out = F->getArg(3);
     Value *cap = F->getArg(4);
-    auto [spans, count] = evalInto(eval, o, d);
+    auto [spans, count] = evalInto(eval, o, d, tmin, false);
     int most = 2 * rootCapacity();
     Value *ts = stackArray(T, most, "ts"), *tags = stackArray(i32, most, "tags");
     Value *enter = stackArray(i32, most, "entering");
@@ -1059,32 +1217,48 @@ private:
     }
   }
 
-  Function *emitPhiPacket(Function *prepare, Function *evalLane) {
+  // The first crossing of lane i (its tag and direction into the slots):
+  // from the batch (prepare, then evalLane), or with tables by the scalar
+  // evaluation of that lane's ray.
+  std::function<Value *(Value *)> laneFirst(Function *eval, Function *prepare, Function *evalLane, Value *rays,
+                                            Value *tmin, Value *tag, Value *entering) {
+    if (!evalLane) {
+      Value *o = stackArray(T, 3, "o.lane"), *d = stackArray(T, 3, "d.lane");
+      return [=, this](Value *i) {
+        gatherRay(rays, i, o, d);
+        return firstOf(eval, o, d, tmin, tag, entering);
+      };
+    }
+    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
+    preparePacketCall(prepare, rays);
+    return [=, this](Value *i) {
+      Value *count = evalLaneCall(evalLane, i, width, spans);
+      return static_cast<Value *>(B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering}));
+    };
+  }
+
+  Function *emitPhiPacket(Function *eval, Function *prepare, Function *evalLane) {
     begin(name("phi_packet"), Type::getVoidTy(C), {ptr, T, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2);
-    preparePacketCall(prepare, rays);
-    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
     Value *tag = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
+    auto lane = laneFirst(eval, prepare, evalLane, rays, tmin, tag, entering);
     loop(int32(width), [&](Value *i) {
-      Value *count = evalLaneCall(evalLane, i, width, spans);
-      Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering});
+      Value *t = lane(i);
       B.CreateStore(t, elem(out, T, i));
     });
     B.CreateRetVoid();
     return F;
   }
 
-  Function *emitHitPacket(Function *prepare, Function *evalLane, Function *normal) {
+  Function *emitHitPacket(Function *eval, Function *prepare, Function *evalLane, Function *normal) {
     begin(name("hit_packet"), Type::getVoidTy(C), {ptr, T, ptr, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2), *leafOut = F->getArg(3);
-    preparePacketCall(prepare, rays);
     Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
-    Value *spans = stackArray(spanTy, rootCapacity(), "spans");
     Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
+    auto lane = laneFirst(eval, prepare, evalLane, rays, tmin, tagSlot, entering);
     Value *n = stackArray(T, 3, "n");
     loop(int32(width), [&](Value *i) {
-      Value *count = evalLaneCall(evalLane, i, width, spans);
-      Value *t = B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tagSlot, entering});
+      Value *t = lane(i);
       Value *tag = B.CreateLoad(i32, tagSlot);
       BasicBlock *hitBB = BasicBlock::Create(C, "hit", F), *miss = BasicBlock::Create(C, "miss", F);
       BasicBlock *next = BasicBlock::Create(C, "lane.done", F);
@@ -1154,7 +1328,8 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
     // every boolean buys little and costs compile time: the inliner decides.
     StringRef n = f.getName();
     bool listKernel = n.contains("_union_") || n.contains("_intersection_") || n.contains("_difference_") ||
-                      n.contains("_first_crossing_") || n.contains("_crossing_list_");
+                      n.contains("_first_crossing_") || n.contains("_crossing_list_") ||
+                      n.contains("_table_");
     if (!listKernel)
       f.addFnAttr(Attribute::AlwaysInline);
     f.removeFnAttr("target-cpu");

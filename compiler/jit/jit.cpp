@@ -219,8 +219,13 @@ public:
       return fn;
     auto compiled = const_cast<JitBackend *>(this)->compile(e, f32);
     if (!compiled) {
+      // The interpreter answers for this entry from now on (a failure
+      // repeats: the code generator refuses the same scene the same way).
       consumeError(compiled.takeError());
-      return fallback(e, f32);
+      void *interp = fallback(e, f32);
+      void *none = nullptr;
+      slot.compare_exchange_strong(none, interp, std::memory_order_acq_rel);
+      return slot.load(std::memory_order_acquire);
     }
     return *compiled;
   }

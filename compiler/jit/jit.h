@@ -40,6 +40,10 @@ struct JitOptions {
 std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt,
                                           std::string *error);
 
+// The leaves the generated code unrolls: all but the children of the large
+// unions it emits as tables (tables.h). Its compile time grows with these.
+size_t unrolledLeaves(const ir::Scene &scene);
+
 // For a tiered JIT backend: how many optimized builds have replaced tier-0
 // code so far (0 for any other backend). Tests wait on it.
 int tierUpsDone(const Backend &backend);

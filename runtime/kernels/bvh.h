@@ -12,7 +12,10 @@
 #include <limits>
 #include <type_traits>
 
-#if defined(__SSE2__)
+// The JIT's kernel bitcode defines CSGC_KERNELS_PORTABLE: no x86 intrinsics
+// in it, so that it compiles for any target.
+#if defined(CSGC_KERNELS_SSE) && !defined(CSGC_KERNELS_PORTABLE)
+#define CSGC_KERNELS_SSE 1
 #include <immintrin.h>
 #endif
 
@@ -59,7 +62,7 @@ template <class T> struct LineBoxes {
   // widen(): every box is taken as [lo - pad, hi + pad] per axis.
   bool padded = false;
   T pad[3] = {0, 0, 0};
-#if defined(__SSE2__)
+#if defined(CSGC_KERNELS_SSE)
   // float on x86-64: the three axes in one SSE register (lane 3 unused).
   static constexpr bool kSse = std::is_same_v<T, float>;
   __m128 o4, inv4, pad4;
@@ -76,7 +79,7 @@ template <class T> struct LineBoxes {
       nearPlane[k] = pos ? k : 3 + k;
       farPlane[k] = pos ? 3 + k : k;
     }
-#if defined(__SSE2__)
+#if defined(CSGC_KERNELS_SSE)
     if constexpr (kSse) {
       o4 = _mm_set_ps(0.0f, o[2], o[1], o[0]);
       inv4 = _mm_set_ps(1.0f, inv[2], inv[1], inv[0]);
@@ -91,7 +94,7 @@ template <class T> struct LineBoxes {
     padded = true;
     for (int k = 0; k < 3; ++k)
       pad[k] = p[k];
-#if defined(__SSE2__)
+#if defined(CSGC_KERNELS_SSE)
     if constexpr (kSse)
       pad4 = _mm_set_ps(0.0f, pad[2], pad[1], pad[0]);
 #endif
@@ -102,7 +105,7 @@ template <class T> struct LineBoxes {
   // either sign, min and max of the two pick the near and the far one (equal
   // values; only the sign of a zero end may differ, which no comparison sees).
   [[gnu::always_inline]] void slabs(const T bounds[6], T &tNear, T &tFar) const {
-#if defined(__SSE2__)
+#if defined(CSGC_KERNELS_SSE)
     if constexpr (kSse) {
       __m128 lo = _mm_loadu_ps(bounds); // lo0 lo1 lo2 (hi0)
       const __m128 upper = _mm_loadu_ps(bounds + 2); // (lo2) hi0 hi1 hi2
@@ -169,5 +172,47 @@ template <class T> struct LineBoxes {
     return detail::widenSlabs(tNear, tFar);
   }
 };
+
+// A BVH walk's step at an inner node: of the children the line meets (hit0,
+// hit1 at tNear n0, n1), push the farther first so that the nearer is
+// popped next. Entry is {node index, tNear}.
+template <class Entry, class T>
+[[gnu::always_inline]] inline void pushNearerLast(Entry *stack, int32_t &top, int32_t left, bool hit0, T n0,
+                                                  int32_t right, bool hit1, T n1) {
+  if (hit0 && hit1 && n0 <= n1) {
+    stack[top++] = {right, n1};
+    stack[top++] = {left, n0};
+    return;
+  }
+  if (hit0)
+    stack[top++] = {left, n0};
+  if (hit1)
+    stack[top++] = {right, n1};
+}
+
+// The line o + t d in a BVH's frame y = R x (the same t): o' = R o,
+// d' = R d, inv = 1 / d', and per axis the widening of the frame's boxes
+// that bounds the mapping's rounding wherever the line is in the union's
+// world box (centre c, |half extents|_1 h1): 8 u (|R| |o| + tm |R| |d|),
+// twice gamma(3) for the dot products plus u for R's own rounding to T,
+// with |t| <= tm = (|o - c|_1 + h1) / |d|_inf there; all space (inf) where
+// that is not finite (a zero direction).
+template <class T>
+inline void mapLineToFrame(const T r[3][3], const T abs[3][3], const T c[3], T h1, const T o[3], const T d[3],
+                           T fo[3], T fd[3], T inv[3], T pad[3]) {
+  const T u = std::numeric_limits<T>::epsilon() / 2;
+  const T tm = (std::fabs(o[0] - c[0]) + std::fabs(o[1] - c[1]) + std::fabs(o[2] - c[2]) + h1) /
+               detail::maxOf(detail::maxOf(std::fabs(d[0]), std::fabs(d[1])), std::fabs(d[2]));
+  for (int k = 0; k < 3; ++k) {
+    fo[k] = r[k][0] * o[0] + r[k][1] * o[1] + r[k][2] * o[2];
+    fd[k] = r[k][0] * d[0] + r[k][1] * d[1] + r[k][2] * d[2];
+    inv[k] = T(1) / fd[k];
+    const T ao = abs[k][0] * std::fabs(o[0]) + abs[k][1] * std::fabs(o[1]) + abs[k][2] * std::fabs(o[2]);
+    const T ad = abs[k][0] * std::fabs(d[0]) + abs[k][1] * std::fabs(d[1]) + abs[k][2] * std::fabs(d[2]);
+    pad[k] = 8 * u * (ao + tm * ad);
+    if (!(pad[k] < std::numeric_limits<T>::infinity()))
+      pad[k] = std::numeric_limits<T>::infinity();
+  }
+}
 
 } // namespace csgc::kernels

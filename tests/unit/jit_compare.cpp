@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <filesystem>
 
 #include <cmath>
 #include <iomanip>
@@ -387,4 +388,101 @@ TEST_CASE("jit: a subnormal direction component on a box's plane still meets the
     CHECK(td[l] == want);
   for (int l = 0; l < V; ++l)
     CHECK(tf[l] == wantF);
+}
+
+TEST_CASE("jit: large unions of plain leaves become tables, the rest stays unrolled", "[jit]") {
+  // (So the shared comparisons above walk tables, at the root and below it.)
+  const std::vector<ir::Scene> scenes = jitTestScenes();
+  CHECK(jit::unrolledLeaves(scenes[3]) == scenes[3].leaves.size()); // 18 children: unrolled
+  CHECK(jit::unrolledLeaves(scenes[5]) == 0);                        // every ball in the table
+  // The turned box and the ball stay unrolled; the bars and the boxes are tables.
+  CHECK(jit::unrolledLeaves(scenes[6]) == 2);
+  int framed = 0;
+  for (const ir::Node &n : scenes[6].nodes)
+    framed += n.bvhFramed();
+  CHECK(framed == 1);
+}
+
+TEST_CASE("jit: a table union of any size at the root; below it, one that needs too much stack is refused",
+          "[jit]") {
+  SceneBuilder b;
+  std::vector<int> balls;
+  for (int i = 0; i < 20000; ++i)
+    balls.push_back(b.sphere({0.01 * (i % 100), 0.01 * (i / 100 % 100), 0.5 * (i / 10000)}, 0.004));
+  b.unite(balls);
+  ir::Scene scene = b.finish(-1, "20000 balls");
+  ir::buildBvhs(scene);
+  std::string error;
+  // phi and hit need no buffer of the union's size (kernels::tableFirst);
+  // crossings would, and the interpreter answers it instead.
+  auto jit = jit::compileScene(scene, {}, &error);
+  INFO(error);
+  REQUIRE(jit);
+  auto ref = makeInterpreterBackend(scene);
+  const csgc_scene &j = jit->table(), &r = ref->table();
+  const double o[3] = {0.01, 0.01, 5}, d[3] = {0, 0, -1}; // onto the ball at (0.01, 0.01, 0.5)
+  CHECK(j.phi_f64(j.self, o, d, 0) == Approx(5 - 0.504).epsilon(1e-12));
+  std::vector<TestRay> rays = randomRays(200, 31, 2);
+  for (TestRay &ray : rays)
+    for (double &v : ray.o)
+      v = 0.5 + v / 3; // around the balls' block
+  CHECK(compareTables<double>(r, j, rays, 0) > 50);
+  // Object files carry crossings too: refused, with the reason.
+  jit::ObjectOptions opt;
+  opt.objectPath = (std::filesystem::temp_directory_path() / "csgc_refused.o").string();
+  opt.headerPath = (std::filesystem::temp_directory_path() / "csgc_refused.h").string();
+  CHECK_FALSE(jit::writeObject(scene, opt, &error));
+  CHECK(error.find("KiB of stack") != std::string::npos);
+
+  // Below the root the table's spans need buffers of its size: refused.
+  SceneBuilder c;
+  const int block = c.box({-0.1, -0.1, -0.1}, {1.1, 1.1, 0.6});
+  std::vector<int> holes;
+  for (int i = 0; i < 20000; ++i)
+    holes.push_back(c.sphere({0.01 * (i % 100), 0.01 * (i / 100 % 100), 0.5 * (i / 10000)}, 0.004));
+  c.subtract({block, c.unite(holes)});
+  ir::Scene cut = c.finish(-1, "a box less 20000 balls");
+  ir::buildBvhs(cut);
+  error.clear();
+  CHECK(jit::compileScene(cut, {}, &error) == nullptr);
+  CHECK(error.find("KiB of stack") != std::string::npos);
+}
+
+TEST_CASE("jit: a table union's crossing that moves past boxes put aside", "[jit]") {
+  // A chain of overlapping balls along x, entered in the middle: the first
+  // crossing is the chain's far end, reached only by merging ball after ball,
+  // many of them in boxes first put aside as past the crossing found so far.
+  SceneBuilder b;
+  std::vector<int> balls;
+  for (int i = 0; i < 100; ++i)
+    balls.push_back(b.sphere({0.05 * i, 0.01 * (i % 3), 0}, 0.06));
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 60; ++i) // apart from the chain
+    balls.push_back(b.sphere({2.5 + 2.5 * u(rng), 1 + 0.5 * std::fabs(u(rng)), u(rng)}, 0.1));
+  b.unite(balls);
+  ir::Scene scene = b.finish(-1, "chain of balls");
+  ir::buildBvhs(scene);
+  REQUIRE(jit::unrolledLeaves(scene) == 0);
+  std::string error;
+  auto jit = jit::compileScene(scene, {}, &error);
+  REQUIRE(jit);
+  auto ref = makeInterpreterBackend(scene);
+  const csgc_scene &j = jit->table(), &r = ref->table();
+  for (int start = 0; start < 100; start += 7) {
+    INFO("inside ball " << start);
+    const double o[3] = {0.05 * start, 0.01 * (start % 3), 0};
+    const double fwd[3] = {1, 0, 0}, back[3] = {-1, 0, 0}, tilt[3] = {1, 0.002, 0.001};
+    for (const double *d : {fwd, back, tilt}) {
+      const double pj = j.phi_f64(j.self, o, d, 0), pr = r.phi_f64(r.self, o, d, 0);
+      CHECK(pj == pr);
+      const float of[3] = {float(o[0]), float(o[1]), float(o[2])}, df[3] = {float(d[0]), float(d[1]), float(d[2])};
+      CHECK(j.phi_f32(j.self, of, df, 0) == r.phi_f32(r.self, of, df, 0));
+      csgc_hit_f64 hj{}, hr{};
+      CHECK(j.hit_f64(j.self, o, d, 0, &hj) == r.hit_f64(r.self, o, d, 0, &hr));
+      CHECK(hj.leaf == hr.leaf);
+    }
+    CHECK(j.phi_f64(j.self, o, fwd, 0) > 4.95 - o[0]); // out through the last ball (x 4.95)
+    CHECK(j.phi_f64(j.self, o, back, 0) == Approx(o[0] + 0.06).margin(0.01)); // through the first
+  }
 }

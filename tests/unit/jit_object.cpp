@@ -42,9 +42,13 @@ std::string runCapture(const std::string &command, int *status) {
 
 TEST_CASE("jit: object file and header work from a C program", "[jit][object]") {
   namespace fs = std::filesystem;
-  fs::path dir = fs::temp_directory_path() / fmt::format("csgc_jit_object_{}", static_cast<long>(getpid()));
+  // A mixed union; a union emitted as tables (at the root); tables below it.
+  const size_t which = GENERATE(1, 5, 6);
+  INFO("scene " << which);
+  fs::path dir =
+      fs::temp_directory_path() / fmt::format("csgc_jit_object_{}_{}", static_cast<long>(getpid()), which);
   fs::create_directories(dir);
-  const ir::Scene scene = jitTestScenes()[1];
+  const ir::Scene scene = jitTestScenes()[which];
 
   jit::ObjectOptions opt;
   opt.objectPath = (dir / "demo.o").string();

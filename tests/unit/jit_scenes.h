@@ -10,6 +10,14 @@
 
 namespace csgc::test {
 
+// A matrix with its entries rounded to 6 digits, as OpenSCAD exports them.
+inline Affine roundedAsOpenScad(Affine m) {
+  for (auto &row : m)
+    for (ir::Real &v : row)
+      v = std::round(v * 1e6L) / 1e6L;
+  return m;
+}
+
 // Every kind of part, mapped and folded leaves, and all three booleans nested.
 inline std::vector<ir::Scene> jitTestScenes() {
   std::vector<ir::Scene> scenes;
@@ -81,10 +89,7 @@ inline std::vector<ir::Scene> jitTestScenes() {
     // (rotations rounded to 6 digits, as OpenSCAD exports them), so the
     // bars' union gets its BVH in their frame (ir::Node::bvhFramed()).
     SceneBuilder b;
-    Affine turn = ir::compose(rotationZ(40), Affine{{{1, 0, 0, 0}, {0, 0.8, -0.6, 0}, {0, 0.6, 0.8, 0}}});
-    for (auto &row : turn)
-      for (ir::Real &v : row)
-        v = std::round(v * 1e6L) / 1e6L;
+    const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(40), Affine{{{1, 0, 0, 0}, {0, 0.8, -0.6, 0}, {0, 0.6, 0.8, 0}}}));
     std::vector<int> bars;
     for (int i = 0; i < 5; ++i)
       for (int axis = 0; axis < 3; ++axis) {
@@ -100,6 +105,54 @@ inline std::vector<ir::Scene> jitTestScenes() {
     ir::Scene turned = b.finish(-1, "turned sponge (BVH in a frame)");
     ir::buildBvhs(turned);
     scenes.push_back(std::move(turned));
+  }
+  {
+    // The scene a union emitted as tables (compiler/jit/tables.h), pruned
+    // for phi and hit: balls that overlap, touch and nest.
+    SceneBuilder b;
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> pos(-1.4, 1.4), rad(0.05, 0.3);
+    std::vector<int> balls;
+    for (int i = 0; i < 150; ++i)
+      balls.push_back(b.sphere({pos(rng), pos(rng), pos(rng)}, rad(rng)));
+    for (int i = 0; i < 6; ++i) // touching in a row, and one inside another
+      balls.push_back(b.sphere({-1 + 0.4 * i, 0.2, 1.5}, 0.2));
+    balls.push_back(b.sphere({0, 0, 0}, 0.5));
+    balls.push_back(b.sphere({0.1, 0, 0}, 0.2));
+    b.unite(balls);
+    ir::Scene table = b.finish(-1, "150 balls (a table union at the root)");
+    ir::buildBvhs(table);
+    scenes.push_back(std::move(table));
+  }
+  {
+    // Tables below the root, walked in windows: turned bars subtracted from
+    // a turned box (a BVH in their frame), and boxes cut by a ball.
+    SceneBuilder b;
+    const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(25), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
+    std::vector<int> bars;
+    for (int i = 0; i < 8; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int axis = 0; axis < 3; ++axis) {
+          ir::Vec3 lo{-1.3, -1.3, -1.3}, hi{1.3, 1.3, 1.3};
+          const ir::Real c1 = -0.875 + 0.25 * i, c2 = -0.6 + 0.6 * j, h = 0.05 + 0.01 * ((i + j) % 3);
+          lo[(axis + 1) % 3] = c1 - h, hi[(axis + 1) % 3] = c1 + h;
+          lo[(axis + 2) % 3] = c2 - h, hi[(axis + 2) % 3] = c2 + h;
+          bars.push_back(b.folded(b.box(lo, hi), turn));
+        }
+    int sponge = b.subtract({b.folded(b.box({-1, -1, -1}, {1, 1, 1}), turn), b.unite(bars)});
+    std::vector<int> boxes;
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> pos(-1.6, 1.6), half(0.05, 0.25);
+    for (int i = 0; i < 80; ++i) {
+      ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
+      ir::Real h = half(rng);
+      boxes.push_back(b.box({c[0] - h, c[1] - h, c[2] - h}, {c[0] + h, c[1] + h, c[2] + 2 * h}));
+    }
+    int cut = b.intersect({b.unite(boxes), b.sphere({0.3, 0, 0}, 1.7)});
+    b.unite({sponge, cut});
+    ir::Scene tables = b.finish(-1, "tables below the root (a turned sponge, boxes in a ball)");
+    ir::buildBvhs(tables);
+    scenes.push_back(std::move(tables));
   }
   return scenes;
 }

@@ -1,0 +1,145 @@
+// tables.cpp: the data of a union emitted as tables (tables.h), rounded to
+// T as the interpreter rounds it (boxes outward, parameters to nearest).
+#include "compiler/jit/tables.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+namespace csgc::jit {
+
+int tableKind(const ir::Scene &scene, int index) {
+  const ir::Node &n = scene.nodes[index];
+  if (n.kind != ir::NodeKind::Union || n.bvh.empty() || n.children.size() < kTableMinItems)
+    return -1;
+  bool spheres = true, polys = true;
+  int lo = scene.partCount(), hi = 0;
+  size_t parts = 0;
+  for (int c : n.children) {
+    const ir::Node &child = scene.nodes[c];
+    if (child.kind != ir::NodeKind::Leaf)
+      return -1;
+    const ir::Leaf &leaf = scene.leaves[child.leaf];
+    if (leaf.mapped || leaf.parts.empty())
+      return -1;
+    spheres = spheres && leaf.parts.size() == 1 && leaf.parts[0].kind == ir::PartKind::Sphere;
+    polys = polys && std::all_of(leaf.parts.begin(), leaf.parts.end(),
+                                 [](const ir::Part &p) { return p.kind == ir::PartKind::HalfSpace; });
+    lo = std::min(lo, leaf.firstPart);
+    hi = std::max(hi, leaf.firstPart + static_cast<int>(leaf.parts.size()));
+    parts += leaf.parts.size();
+  }
+  // The part table is indexed by part - firstPart: the children's parts
+  // must be one run (they are, for children written one after another).
+  if (static_cast<size_t>(hi - lo) != parts)
+    return -1;
+  return spheres ? kernels::kTableSpheres : polys ? kernels::kTablePolys : -1;
+}
+
+size_t unrolledLeaves(const ir::Scene &scene) {
+  size_t tabled = 0;
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (tableKind(scene, static_cast<int>(i)) >= 0)
+      tabled += scene.nodes[i].children.size();
+  return scene.leaves.size() - tabled;
+}
+
+template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
+  const ir::Node &n = scene.nodes[index];
+  TableData<T> t;
+  t.kind = tableKind(scene, index);
+  t.firstPart = scene.partCount();
+  for (int c : n.children)
+    t.firstPart = std::min(t.firstPart, scene.leaves[scene.nodes[c].leaf].firstPart);
+  auto outward = [](const ir::Box &b, T box[6]) {
+    for (int k = 0; k < 3; ++k) {
+      box[k] = ir::roundDown<T>(b.lo[k]);
+      box[3 + k] = ir::roundUp<T>(b.hi[k]);
+    }
+  };
+  // Parts, for the normals and the half-space children.
+  size_t partCount = 0;
+  for (int c : n.children)
+    partCount += scene.leaves[scene.nodes[c].leaf].parts.size();
+  t.parts.resize(partCount);
+  for (int c : n.children) {
+    const ir::Leaf &leaf = scene.leaves[scene.nodes[c].leaf];
+    for (size_t i = 0; i < leaf.parts.size(); ++i) {
+      const ir::Part &p = leaf.parts[i];
+      kernels::TablePart<T> &q = t.parts[leaf.firstPart + i - t.firstPart];
+      for (int k = 0; k < 3; ++k)
+        q.a[k] = static_cast<T>(p.a[k]);
+      q.s = static_cast<T>(p.s);
+      q.leaf = leaf.id;
+      q.pairNext = i + 1 < leaf.parts.size() && ir::oppositePlanes(p, leaf.parts[i + 1]);
+      if (q.pairNext) { // the pair's second half-space is read from the first
+        kernels::TablePart<T> &r = t.parts[leaf.firstPart + i + 1 - t.firstPart];
+        for (int k = 0; k < 3; ++k)
+          r.a[k] = static_cast<T>(leaf.parts[i + 1].a[k]);
+        r.s = static_cast<T>(leaf.parts[i + 1].s);
+        r.leaf = leaf.id;
+        r.pairNext = 0;
+        ++i;
+      }
+    }
+  }
+  // Items in BVH leaf order, boxed as the interpreter boxes them.
+  for (size_t k = 0; k < n.bvhItems.size(); ++k) {
+    const ir::Node &child = scene.nodes[n.bvhItems[k]];
+    const ir::Leaf &leaf = scene.leaves[child.leaf];
+    T box[6];
+    outward(n.bvhFramed() ? n.bvhFrame->itemBoxes[k] : child.bounds, box);
+    const int32_t part = leaf.firstPart - t.firstPart;
+    if (t.kind == kernels::kTableSpheres) {
+      kernels::TableSphere<T> s{};
+      std::copy(box, box + 6, s.box);
+      const kernels::TablePart<T> &p = t.parts[part];
+      std::copy(p.a, p.a + 3, s.c);
+      s.r = p.s;
+      s.part = part;
+      t.spheres.push_back(s);
+    } else {
+      kernels::TablePoly<T> s{};
+      std::copy(box, box + 6, s.box);
+      s.part = part;
+      s.count = static_cast<int32_t>(leaf.parts.size());
+      t.polys.push_back(s);
+    }
+  }
+  for (size_t j = 0; j < n.bvh.size(); ++j) {
+    const ir::BvhNode &b = n.bvh[j];
+    kernels::TableNode<T> q{};
+    outward(n.bvhFramed() ? n.bvhFrame->nodeBoxes[j] : b.box, q.box);
+    q.left = b.left;
+    q.right = b.right;
+    q.first = b.first;
+    q.count = b.count;
+    t.nodes.push_back(q);
+  }
+  std::function<int(int)> depth = [&](int b) {
+    const ir::BvhNode &q = n.bvh[b];
+    return q.count > 0 ? 1 : 1 + std::max(depth(q.left), depth(q.right));
+  };
+  t.depth = depth(0);
+  if (n.bvhFramed()) { // as the interpreter's FrameT
+    t.framed = true;
+    ir::Real h1 = 0;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        t.frame.r[r][c] = static_cast<T>(n.bvhFrame->rows[r][c]);
+        t.frame.abs[r][c] = std::fabs(t.frame.r[r][c]);
+      }
+    for (int k = 0; k < 3; ++k) {
+      const ir::Real c = (n.bounds.lo[k] + n.bounds.hi[k]) / 2;
+      t.frame.c[k] = static_cast<T>(c);
+      h1 += (n.bounds.hi[k] - n.bounds.lo[k]) / 2 + std::fabs(c - static_cast<ir::Real>(t.frame.c[k]));
+    }
+    t.frame.h1 = ir::roundUp<T>(h1);
+  }
+  return t;
+}
+
+template TableData<float> buildTable<float>(const ir::Scene &, int);
+template TableData<double> buildTable<double>(const ir::Scene &, int);
+
+} // namespace csgc::jit

@@ -1,0 +1,46 @@
+// tables.h: which unions the code generator emits as tables, and the tables.
+//
+// A union with a BVH whose children are many plain leaves of one kind
+// (spheres, or leaves of half-spaces only, none mapped) becomes constant data
+// (runtime/kernels/table_union.h) walked by one kernel, instead of unrolled
+// code: its code and compile time stay the same whatever the number of
+// children. No LLVM header here (the driver asks how many leaves are
+// unrolled).
+#pragma once
+
+#include "compiler/ir/scene_ir.h"
+#include "compiler/jit/jit.h"
+#include "runtime/kernels/table_union.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace csgc::jit {
+
+// Unions of fewer children stay unrolled. Chosen by measurement (README,
+// "Large scenes"): from here tables compile in a fraction of the time and
+// trace about as fast.
+constexpr size_t kTableMinItems = 64;
+
+// kernels::kTableSpheres or kTablePolys when node `index` is emitted as a
+// table, else -1.
+int tableKind(const ir::Scene &scene, int index);
+
+template <class T> struct TableData {
+  int32_t kind = kernels::kTableSpheres;
+  std::vector<kernels::TableNode<T>> nodes;
+  std::vector<kernels::TableSphere<T>> spheres; // kind kTableSpheres
+  std::vector<kernels::TablePoly<T>> polys;     // kind kTablePolys
+  std::vector<kernels::TablePart<T>> parts;
+  bool framed = false;
+  kernels::TableFrame<T> frame{};
+  int32_t depth = 0, firstPart = 0;
+  size_t scratchBytes() const {
+    return kernels::tableScratchBytes<T>(int32_t(nodes.size()), int32_t(spheres.size() + polys.size()), depth);
+  }
+};
+
+// The tables of node `index` (tableKind(scene, index) >= 0), in T.
+template <class T> TableData<T> buildTable(const ir::Scene &scene, int index);
+
+} // namespace csgc::jit

@@ -1,0 +1,403 @@
+// table_union.h: a large union of convex leaves evaluated from tables.
+//
+// Same rules as kernels.h (header-only, IEEE semantics; the caller hands in
+// the scratch, and only tableFirst() may take more from the heap, for lines
+// that meet unusually many children). The JIT emits a
+// large union whose children are all plain leaves of one kind (spheres, or
+// leaves of half-spaces only) as constant tables (a BVH over the children and
+// one record per child) and calls tableUnion() on them, so the generated code
+// and its compile time do not grow with the union. The walk is the
+// interpreter's (Interpreter::evalBvhUnion): nearest box first; where only the
+// scene's first crossing is asked for (phi, hit) and the union is the root,
+// children are merged as they come and a box entered after the crossing
+// found so far (by more than twice the tolerance) is put aside, looked at
+// again only if the crossing moves past it.
+#pragma once
+
+#include "runtime/kernels/bvh.h"
+#include "runtime/kernels/kernels.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+
+namespace csgc::kernels {
+
+// One BVH node: box lo, hi (rounded outward); an inner node has children
+// left, right (indices in the node table); a leaf (count > 0) holds items
+// [first, first + count).
+template <class T> struct TableNode {
+  T box[6];
+  int32_t left, right, first, count;
+};
+
+// A union child that is one sphere: its box, centre and radius, and the
+// sphere's part index relative to TableUnion::firstPart.
+template <class T> struct TableSphere {
+  T box[6];
+  T c[3], r;
+  int32_t part, pad;
+};
+
+// A union child made of half-spaces {x : a.x <= s}: its box and its parts
+// [part, part + count) in the part table (relative to firstPart).
+template <class T> struct TablePoly {
+  T box[6];
+  int32_t part, count;
+};
+
+// One part of a table's leaves, indexed by part - firstPart: a half-space's
+// normal a and offset s (pairNext: the next part is the opposite half-space,
+// a slab whose dot products are formed once), or a sphere's centre a and
+// radius s; and its leaf id (for normals).
+template <class T> struct TablePart {
+  T a[3], s;
+  int32_t leaf, pairNext;
+};
+
+// The frame the BVH is built in (ir::BvhFrame): y = R x, |R|, and the
+// union's world box as centre c and |half extents|_1 h1 (rounded up).
+template <class T> struct TableFrame {
+  T r[3][3], abs[3][3];
+  T c[3], h1;
+};
+
+enum TableKind : int32_t { kTableSpheres = 0, kTablePolys = 1 };
+
+template <class T> struct TableUnion {
+  const TableNode<T> *nodes;
+  const void *items; // TableSphere<T> or TablePoly<T>, by BVH leaf
+  const TablePart<T> *parts;
+  const TableFrame<T> *frame; // null: the boxes are world boxes
+  int32_t kind, nodeCount, itemCount, depth;
+  int32_t firstPart, partCount;
+};
+
+template <class T> struct TableEntry {
+  int32_t node; // >= 0: a BVH node; < 0: item -node - 1, put aside
+  T tNear;
+};
+
+// Scratch for tableUnion(): two span lists of itemCount spans, the traversal
+// stack (depth + 2 entries) and the list of entries put aside (every node and
+// item at most once).
+template <class T> constexpr size_t tableScratchBytes(int32_t nodeCount, int32_t itemCount, int32_t depth) {
+  return 2 * sizeof(Span<T>) * size_t(itemCount > 0 ? itemCount : 1) +
+         sizeof(TableEntry<T>) * (size_t(depth) + 2 + size_t(nodeCount) + size_t(itemCount));
+}
+
+namespace detail {
+
+// The span of a child made of half-spaces, as the interpreter's leafSpan
+// forms it; false when the line misses it.
+template <class T>
+inline bool polySpan(const TableUnion<T> &u, const TablePoly<T> &item, const T o[3], const T d[3], T extent,
+                     Span<T> &s) {
+  convexBegin(s);
+  for (int32_t i = 0; i < item.count; ++i) {
+    const int32_t k = item.part + i;
+    const TablePart<T> &p = u.parts[k];
+    const int32_t tag = 2 * (u.firstPart + k);
+    T t0, t1;
+    if (p.pairNext) {
+      const T nd = p.a[0] * d[0] + p.a[1] * d[1] + p.a[2] * d[2];
+      const T no = p.a[0] * o[0] + p.a[1] * o[1] + p.a[2] * o[2];
+      if (!halfSpaceFrom(nd, p.s - no, t0, t1))
+        return false;
+      convexAdd(s, t0, t1, tag);
+      if (!halfSpaceFrom(-nd, u.parts[k + 1].s + no, t0, t1))
+        return false;
+      convexAdd(s, t0, t1, tag + 2);
+      ++i;
+      continue;
+    }
+    if (!halfSpaceInterval(o, d, p.a[0], p.a[1], p.a[2], p.s, t0, t1))
+      return false;
+    convexAdd(s, t0, t1, tag);
+  }
+  return convexEnd(s, extent);
+}
+
+template <class T>
+inline bool sphereSpan(const TableUnion<T> &u, const TableSphere<T> &item, const T o[3], const T d[3], T extent,
+                       Span<T> &s) {
+  T t0, t1;
+  convexBegin(s);
+  if (!sphereInterval(o, d, item.c[0], item.c[1], item.c[2], item.r, t0, t1))
+    return false;
+  convexAdd(s, t0, t1, 2 * (u.firstPart + item.part));
+  return convexEnd(s, extent);
+}
+
+} // namespace detail
+
+// Where a walk keeps the spans it merges or gathers (acc and tmp, room for
+// spanCap each) and the entries it puts aside (room for asideCap). grow()
+// moves them to the heap with room for the most any walk needs (itemCount
+// spans; every node and item put aside once); false when there is no memory.
+template <class T> struct TableBuffers {
+  Span<T> *acc, *tmp;
+  int32_t spanCap;
+  TableEntry<T> *aside;
+  int32_t asideCap;
+  void *heap = nullptr;
+
+  TableBuffers(Span<T> *a, Span<T> *t, int32_t sc, TableEntry<T> *e, int32_t ec)
+      : acc(a), tmp(t), spanCap(sc), aside(e), asideCap(ec) {}
+  TableBuffers(const TableBuffers &) = delete;
+  ~TableBuffers() { std::free(heap); }
+
+  bool grow(const TableUnion<T> &u, int32_t accN, int32_t asideN) {
+    const int32_t spans = u.itemCount > 0 ? u.itemCount : 1, entries = u.nodeCount + u.itemCount;
+    if (spanCap >= spans && asideCap >= entries)
+      return false; // already as large as a walk can need
+    void *mem = std::malloc(2 * sizeof(Span<T>) * size_t(spans) + sizeof(TableEntry<T>) * size_t(entries));
+    if (!mem)
+      return false;
+    Span<T> *a = static_cast<Span<T> *>(mem), *t = a + spans;
+    TableEntry<T> *e = reinterpret_cast<TableEntry<T> *>(t + spans);
+    std::copy(acc, acc + accN, a);
+    std::copy(aside, aside + asideN, e);
+    std::free(heap);
+    heap = mem;
+    acc = a, tmp = t, spanCap = spans, aside = e, asideCap = entries;
+    return true;
+  }
+};
+
+// The walk over a union's tables: the hit children's spans merged into
+// b.acc (firstOnly, pruned by the first crossing at or after tmin) or
+// gathered there unmerged, accN of them; children wholly outside
+// [wlo, whi] are skipped. stack: room for depth + 2 entries. False when b
+// could not grow.
+template <class T, int32_t Kind>
+bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool firstOnly, T wlo, T whi, T extent,
+               TableEntry<T> *stack, TableBuffers<T> &b, int32_t &accN) {
+  using Entry = TableEntry<T>;
+  const T inf = std::numeric_limits<T>::infinity();
+  int32_t asideN = 0, top = 0;
+  accN = 0;
+  T best = inf;
+
+  T fo[3], fd[3], finv[3], inv[3], pad[3];
+  const T *bo = o, *bd = d;
+  if (u.frame) {
+    mapLineToFrame(u.frame->r, u.frame->abs, u.frame->c, u.frame->h1, o, d, fo, fd, finv, pad);
+    bo = fo;
+    bd = fd;
+  } else {
+    for (int k = 0; k < 3; ++k)
+      inv[k] = T(1) / d[k];
+  }
+  LineBoxes<T> boxes(bo, bd, u.frame ? finv : inv);
+  if (u.frame)
+    boxes.widen(pad);
+
+  const bool windowed = wlo > -inf || whi < inf;
+  auto meets = [&](const T box[6], T &tNear) {
+    T tFar;
+    return boxes.interval(box, tNear, tFar) && tFar >= wlo && tNear <= whi;
+  };
+  auto pruned = [&](T tNear) {
+    if (!(best < inf) || !(tNear > best))
+      return false;
+    T m = detail::maxOf(detail::absOf(best), detail::absOf(tNear));
+    return tNear - best > 2 * tolerance(m, extent);
+  };
+  auto childSpan = [&](int32_t k, Span<T> &s) {
+    if constexpr (Kind == kTableSpheres)
+      return detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o, d, extent, s);
+    else
+      return detail::polySpan(u, static_cast<const TablePoly<T> *>(u.items)[k], o, d, extent, s);
+  };
+  auto itemBox = [&](int32_t k) -> const T * {
+    if constexpr (Kind == kTableSpheres)
+      return static_cast<const TableSphere<T> *>(u.items)[k].box;
+    else
+      return static_cast<const TablePoly<T> *>(u.items)[k].box;
+  };
+  auto putAside = [&](Entry e) {
+    if (asideN == b.asideCap && !b.grow(u, accN, asideN))
+      return false;
+    b.aside[asideN++] = e;
+    return true;
+  };
+  // firstOnly: merged into acc as they come; else gathered for one merge.
+  auto visitItem = [&](int32_t k) {
+    Span<T> s;
+    if (!childSpan(k, s))
+      return true;
+    if (accN + 1 > b.spanCap && !b.grow(u, accN, asideN))
+      return false;
+    if (!firstOnly) {
+      b.acc[accN++] = s;
+      return true;
+    }
+    accN = spanUnion<T>(b.acc, accN, &s, 1, b.tmp, extent);
+    std::swap(b.acc, b.tmp);
+    int32_t tag, entering;
+    best = firstCrossing<T>(b.acc, accN, tmin, extent, &tag, &entering);
+    return true;
+  };
+
+  T tNear;
+  if (u.nodeCount > 0 && meets(u.nodes[0].box, tNear))
+    stack[top++] = {0, tNear};
+  for (;;) {
+    if (top == 0) {
+      // The nearest entry put aside that is no longer past the crossing.
+      int32_t pick = -1;
+      for (int32_t k = 0; k < asideN; ++k)
+        if (!pruned(b.aside[k].tNear) && (pick < 0 || b.aside[k].tNear < b.aside[pick].tNear))
+          pick = k;
+      if (pick < 0)
+        break;
+      stack[top++] = b.aside[pick];
+      b.aside[pick] = b.aside[--asideN];
+    }
+    const Entry e = stack[--top];
+    if (firstOnly && pruned(e.tNear)) {
+      if (!putAside(e))
+        return false;
+      continue;
+    }
+    if (e.node < 0) {
+      if (!visitItem(-e.node - 1))
+        return false;
+      continue;
+    }
+    const TableNode<T> &bn = u.nodes[e.node];
+    if (bn.count == 0) {
+      T n0, n1;
+      const bool h0 = meets(u.nodes[bn.left].box, n0);
+      const bool h1 = meets(u.nodes[bn.right].box, n1);
+      pushNearerLast(stack, top, bn.left, h0, n0, bn.right, h1, n1);
+      continue;
+    }
+    for (int32_t k = bn.first; k < bn.first + bn.count; ++k) {
+      if (firstOnly || windowed) { // the item's own box: missed, or put aside past the crossing
+        T n;
+        if (!meets(itemBox(k), n))
+          continue;
+        if (firstOnly && pruned(n)) {
+          if (!putAside({-k - 1, n}))
+            return false;
+          continue;
+        }
+      }
+      if (!visitItem(k))
+        return false;
+    }
+  }
+  return true;
+}
+
+// The union's spans over the line o + t d into out (room for itemCount
+// spans), their count returned. firstOnly: only the first crossing at or
+// after tmin has to be right (the union is the scene), so children that
+// cannot change it are skipped. A window [wlo, whi] narrower than the line
+// skips children wholly outside it (windowedFirst). Kind is kTableSpheres or
+// kTablePolys, u.kind. scratch: tableScratchBytes(), enough for any walk.
+template <class T, int32_t Kind>
+int32_t tableUnion(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool firstOnly, T wlo, T whi,
+                   T extent, Span<T> *out, void *scratch) {
+  const int32_t spans = u.itemCount > 0 ? u.itemCount : 1;
+  Span<T> *acc = static_cast<Span<T> *>(scratch);
+  TableEntry<T> *stack = reinterpret_cast<TableEntry<T> *>(acc + 2 * spans);
+  TableBuffers<T> b(acc, acc + spans, spans, stack + u.depth + 2, u.nodeCount + u.itemCount);
+  int32_t n = 0;
+  tableWalk<T, Kind>(u, o, d, tmin, firstOnly, wlo, whi, extent, stack, b, n); // b never needs to grow
+  if (firstOnly) {
+    std::copy(b.acc, b.acc + n, out);
+    return n;
+  }
+  // Sorted by start, merged in one regularizing pass.
+  std::sort(b.acc, b.acc + n, [](const Span<T> &x, const Span<T> &y) {
+    return x.t0 < y.t0 || (x.t0 == y.t0 && x.tag0 < y.tag0);
+  });
+  return spanUnion<T>(b.acc, n, nullptr, 0, out, extent);
+}
+
+// A scene that is one table union: its first crossing at or after tmin
+// (with its tag and direction), found by the pruned walk in the window
+// [tmin - 2 tol, inf) (as the interpreter's firstCrossing looks) with small
+// buffers in scratch (tableFirstScratchBytes()) that move to the heap only
+// when a line meets more than they hold, so any number of children fits.
+// NaN (tag -1) only when that memory cannot be had.
+constexpr int32_t kTableFirstSpans = 64, kTableFirstAside = 128;
+template <class T> constexpr size_t tableFirstScratchBytes(int32_t depth) {
+  return 2 * sizeof(Span<T>) * kTableFirstSpans + sizeof(TableEntry<T>) * (size_t(depth) + 2 + kTableFirstAside);
+}
+
+template <class T, int32_t Kind>
+T tableFirst(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, T extent, int32_t *tag,
+             int32_t *entering, void *scratch) {
+  Span<T> *acc = static_cast<Span<T> *>(scratch);
+  TableEntry<T> *stack = reinterpret_cast<TableEntry<T> *>(acc + 2 * kTableFirstSpans);
+  TableBuffers<T> b(acc, acc + kTableFirstSpans, kTableFirstSpans, stack + u.depth + 2, kTableFirstAside);
+  const T wlo = tmin - 2 * tolerance(tmin, extent);
+  int32_t n = 0;
+  *tag = -1;
+  *entering = 0;
+  if (!tableWalk<T, Kind>(u, o, d, tmin, true, wlo, std::numeric_limits<T>::infinity(), extent, stack, b, n))
+    return std::numeric_limits<T>::quiet_NaN();
+  if (n == 0)
+    return std::numeric_limits<T>::infinity();
+  return firstCrossing<T>(b.acc, n, tmin, extent, tag, entering);
+}
+
+// The scene's first crossing at or after tmin, for a scene with a table
+// union below its root, as the interpreter's firstCrossing finds it: spans
+// wholly before tmin - 2 tol cannot hold or merge into it, nor any outside
+// the root's box [near, far]; a first pass looks only 1/64 of the scene's
+// extent past where the crossing may begin and is the answer when it finds
+// a crossing clear of that end by twice the tolerance; else a second pass
+// looks up to the end. eval(o, d, spans, tmin, firstOnly, wlo, whi) is the
+// scene's evaluation with children outside [wlo, whi] skipped.
+template <class T>
+using WindowedEval = int32_t (*)(const T *o, const T *d, void *spans, T tmin, int32_t firstOnly, T wlo, T whi);
+
+template <class T>
+T windowedFirst(WindowedEval<T> eval, const T o[3], const T d[3], Span<T> *spans, T tmin, T extent,
+                const T rootBox[6], int32_t *tag, int32_t *entering) {
+  const T inf = std::numeric_limits<T>::infinity();
+  *tag = -1;
+  *entering = 0;
+  auto pass = [&](T lo, T hi) {
+    const int32_t n = eval(o, d, spans, tmin, 1, lo, hi);
+    if (n == 0) {
+      *tag = -1;
+      return inf;
+    }
+    return firstCrossing<T>(spans, n, tmin, extent, tag, entering);
+  };
+  T wlo = tmin - 2 * tolerance(tmin, extent);
+  const T inv[3] = {T(1) / d[0], T(1) / d[1], T(1) / d[2]};
+  const LineBoxes<T> boxes(o, d, inv);
+  T near, far;
+  if (!boxes.interval(rootBox, near, far) || far < wlo)
+    return inf;
+  wlo = detail::maxOf(wlo, near);
+  const T whi = detail::maxOf(near, tmin) + extent / 64;
+  if (whi < far) {
+    const T t = pass(wlo, whi);
+    if (t < whi - 2 * tolerance(whi, extent))
+      return t;
+  }
+  return pass(wlo, inf);
+}
+
+// The outward unit normal of table part `k` (relative to firstPart) at x,
+// not yet flipped; returns its leaf id.
+template <class T> int32_t tableNormal(const TableUnion<T> &u, int32_t k, const T x[3], T n[3]) {
+  const TablePart<T> &p = u.parts[k];
+  if (u.kind == kTableSpheres)
+    sphereNormal(x, p.a[0], p.a[1], p.a[2], n);
+  else
+    halfSpaceNormal(p.a[0], p.a[1], p.a[2], n);
+  return p.leaf;
+}
+
+} // namespace csgc::kernels
