@@ -8,6 +8,7 @@
 // kernels to the scene. Only `contract` is ever set as a fast-math flag
 // (with the FMA option): slabs and half-spaces rely on IEEE infinities.
 #include "compiler/jit/codegen.h"
+#include "compiler/jit/host_kernels.h"
 #include "compiler/jit/tables.h"
 #include "runtime/kernels/kernels.h"
 
@@ -107,13 +108,14 @@ public:
     emitTables();
     auto want = [&](int i) { return (opt.entries >> i) & 1u; };
     const bool packets = want(3) || want(4);
-    // With tables, the packet entry points run the scalar evaluation per
-    // lane; a scene that is one table union finds first crossings without
-    // eval (kernels::tableFirst), so only crossings needs it.
+    // With a union of kPacketTableMinItems or more as tables, the packet
+    // entry points run the scalar evaluation per lane (below that they walk
+    // its BVH unrolled); a scene that is one table union finds first
+    // crossings without eval (kernels::tableFirst), so only crossings needs it.
     const bool rootTable = S.root >= 0 && tableOf[S.root];
-    const bool firstNeedsEval = !rootTable && (want(0) || want(1) || (packets && anyTable));
+    const bool firstNeedsEval = !rootTable && (want(0) || want(1) || (packets && packetTables));
     Function *eval = want(2) || firstNeedsEval ? emitEval() : nullptr;
-    Function *evalLane = packets && !anyTable ? emitEvalLane() : nullptr;
+    Function *evalLane = packets && !packetTables ? emitEvalLane() : nullptr;
     Function *prepare = evalLane ? emitPreparePacket() : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
     Function *phi = want(0) ? emitPhi(eval) : nullptr;
@@ -157,7 +159,7 @@ private:
   std::vector<int> capacity; // spans each node's output buffer holds
   // Per node: the constant TableUnion of a union emitted as tables (else null).
   std::vector<GlobalVariable *> tableOf;
-  bool anyTable = false;
+  bool packetTables = false; // some table union has kPacketTableMinItems children or more
   // A table union below the root: phi and hit evaluate in windows
   // (kernels::windowedFirst) of the root's box.
   GlobalVariable *rootBox = nullptr;
@@ -179,7 +181,8 @@ private:
     auto get = [&](const char *base, Function *&out) -> Error {
       std::string n = std::string("csgc_k_") + base + "_" + suffix;
       out = M.getFunction(n);
-      if (!out || out->isDeclaration())
+      // (With hostKernels the table walks are declarations: ORC resolves them.)
+      if (!out || (out->isDeclaration() && !opt.hostKernels))
         return internalError("kernel bitcode lacks " + n);
       return Error::success();
     };
@@ -482,8 +485,8 @@ private:
       return int32(0);
     if (ch.size() == 1)
       return node(ch[0], dest, covered);
-    if (GlobalVariable *table = tableOf[&n - S.nodes.data()])
-      return tableUnion(n, table, dest);
+    if (GlobalVariable *table = tableOf[&n - S.nodes.data()]; table && scalarEval)
+      return tableUnion(n, table, dest); // (the packets' batch walks it unrolled)
     if (unrollsBvh(n))
       return bvhUnion(n, dest, covered);
     BasicBlock *done = BasicBlock::Create(C, "bool.done", F);
@@ -586,7 +589,7 @@ private:
     tableOf[i] = new GlobalVariable(M, ty, true, GlobalValue::PrivateLinkage, ConstantStruct::get(ty, fields), base);
     tableInfo[i] = {t.kind, t.firstPart, static_cast<int>(t.parts.size()), t.scratchBytes(),
                     kernels::tableFirstScratchBytes<R>(t.depth)};
-    anyTable = true;
+    packetTables = packetTables || S.nodes[i].children.size() >= kPacketTableMinItems;
     if (static_cast<int>(i) != S.root && !rootBox) {
       const ir::Box &b = S.nodes[S.root].bounds;
       std::vector<Constant *> v;
@@ -1317,6 +1320,12 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
   m->setModuleIdentifier(scene.name.empty() ? "scene" : scene.name);
   // The kernels exist only to be inlined into this scene's code; the
   // target's CPU and features are set on every function by the caller.
+  if (opt.hostKernels)
+    for (const HostKernel &h : hostKernels())
+      if (Function *f = m->getFunction(StringRef(h.name.data(), h.name.size()))) {
+        f->deleteBody();
+        f->setLinkage(GlobalValue::ExternalLinkage);
+      }
   for (Function &f : *m) {
     if (f.isDeclaration())
       continue;

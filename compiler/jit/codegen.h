@@ -24,6 +24,9 @@ struct CodegenOptions {
   bool f32 = true, f64 = true;
   bool fma = false;      // kernels compiled with contraction, `contract` on our own arithmetic
   bool jitThunks = false;
+  // The table walks (host_kernels.h) only declared, for the JIT to resolve
+  // to this program's copy; off for object files, which carry their own.
+  bool hostKernels = false;
   std::string thunkPrefix = "csgc_jit"; // the thunks' names: <thunkPrefix>_<entry>_<f32|f64>
   int packetF32 = 4, packetF64 = 2;
   // Which entry points to emit: bit i stands for kEntryNames[i]. The JIT

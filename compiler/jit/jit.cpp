@@ -6,6 +6,7 @@
 #include "compiler/jit/jit.h"
 
 #include "compiler/jit/codegen.h"
+#include "compiler/jit/host_kernels.h"
 #include "compiler/jit/llvm_support.h"
 #include "compiler/interp/interp_backend.h"
 
@@ -189,6 +190,13 @@ public:
     if (!jit)
       return jit.takeError();
     jit_ = std::move(*jit);
+    // Generated code's calls to the table walks land in this program's copy.
+    orc::SymbolMap host;
+    for (const HostKernel &h : hostKernels())
+      host[jit_->mangleAndIntern(StringRef(h.name.data(), h.name.size()))] = {
+          orc::ExecutorAddr::fromPtr(h.address), JITSymbolFlags::Exported | JITSymbolFlags::Callable};
+    if (Error err = jit_->getMainJITDylib().define(orc::absoluteSymbols(std::move(host))))
+      return err;
     fillTable();
     if (opt_.packetsAhead == 32 || opt_.packetsAhead == 64) {
       const bool f32 = opt_.packetsAhead == 32;
@@ -287,6 +295,7 @@ private:
     auto context = std::make_unique<LLVMContext>();
     CodegenOptions cg = codegenOptions(target_, opt_, "csgc_scene");
     cg.jitThunks = true;
+    cg.hostKernels = true;
     cg.thunkPrefix = thunkPrefix;
     cg.f32 = f32;
     cg.f64 = !f32;

@@ -41,7 +41,8 @@ std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &
                                           std::string *error);
 
 // The leaves the generated code unrolls: all but the children of the large
-// unions it emits as tables (tables.h). Its compile time grows with these.
+// unions it emits as tables in every entry point (tables.h,
+// kPacketTableMinItems). Its compile time grows with these.
 size_t unrolledLeaves(const ir::Scene &scene);
 
 // For a tiered JIT backend: how many optimized builds have replaced tier-0

@@ -37,9 +37,9 @@ int tableKind(const ir::Scene &scene, int index) {
 }
 
 size_t unrolledLeaves(const ir::Scene &scene) {
-  size_t tabled = 0;
+  size_t tabled = 0; // (the packets unroll smaller tables: count those too)
   for (size_t i = 0; i < scene.nodes.size(); ++i)
-    if (tableKind(scene, static_cast<int>(i)) >= 0)
+    if (scene.nodes[i].children.size() >= kPacketTableMinItems && tableKind(scene, static_cast<int>(i)) >= 0)
       tabled += scene.nodes[i].children.size();
   return scene.leaves.size() - tabled;
 }

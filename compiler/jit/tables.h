@@ -17,10 +17,15 @@
 
 namespace csgc::jit {
 
-// Unions of fewer children stay unrolled. Chosen by measurement (README,
-// "Large scenes"): from here tables compile in a fraction of the time and
-// trace about as fast.
-constexpr size_t kTableMinItems = 64;
+// Which unions become tables, by their number of children (chosen by
+// measurement, README "Large scenes"): for the scalar entry points every
+// union with a BVH (8 children or more), whose pruned walk beats the
+// unrolled one at every size; the packet entry points walk the BVH unrolled
+// (box tests over all lanes at once, faster below 64 children) and run the
+// scalar evaluation per lane once a union of kPacketTableMinItems or more is
+// a table, so their code too stays bounded.
+constexpr size_t kTableMinItems = 8;
+constexpr size_t kPacketTableMinItems = 64;
 
 // kernels::kTableSpheres or kTablePolys when node `index` is emitted as a
 // table, else -1.

@@ -11,7 +11,7 @@
 // Span<T> arrays that the generated code allocates on its stack.
 #define CSGC_KERNELS_PORTABLE 1 // no x86 intrinsics: the bitcode serves any target
 #include "runtime/kernels/kernels.h"
-#include "runtime/kernels/table_union.h"
+#include "runtime/kernels/table_abi.h"
 
 #include <cmath>
 #include <limits>
@@ -115,37 +115,16 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
                            entering);                                                         \
   }
 
-// Unions emitted as tables (table_union.h): `u` is a TableUnion<T>.
+// Unions emitted as tables (table_union.h, table_abi.h): `u` is a
+// TableUnion<T>; and the windowed first crossing of a scene with a table
+// below its root (`eval` is the scene's evaluation).
 #define CSGC_TABLE_KERNELS(T, S)                                                              \
-  extern "C" int32_t csgc_k_table_spheres_##S(const void *u, const T *o, const T *d, T tmin,    \
-                                              int32_t firstOnly, T wlo, T whi, T extent,       \
-                                              void *out, void *scratch) {                      \
-    return tableUnion<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin,     \
-                                        firstOnly != 0, wlo, whi, extent,                      \
-                                        static_cast<Span<T> *>(out), scratch);                 \
-  }                                                                                           \
-  extern "C" int32_t csgc_k_table_polys_##S(const void *u, const T *o, const T *d, T tmin,      \
-                                            int32_t firstOnly, T wlo, T whi, T extent,         \
-                                            void *out, void *scratch) {                        \
-    return tableUnion<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin,       \
-                                      firstOnly != 0, wlo, whi, extent,                        \
-                                      static_cast<Span<T> *>(out), scratch);                   \
-  }                                                                                           \
+  CSGC_TABLE_WALKS(T, S)                                                                      \
   extern "C" T csgc_k_windowed_first_##S(void *eval, const T *o, const T *d, void *spans, T tmin, \
                                          T extent, const T *rootBox, int32_t *tag,             \
                                          int32_t *entering) {                                  \
     return windowedFirst<T>(reinterpret_cast<WindowedEval<T>>(eval), o, d,                     \
                             static_cast<Span<T> *>(spans), tmin, extent, rootBox, tag, entering); \
-  }                                                                                           \
-  extern "C" T csgc_k_table_first_spheres_##S(const void *u, const T *o, const T *d, T tmin, T extent,   \
-                                              int32_t *tag, int32_t *entering, void *scratch) {    \
-    return tableFirst<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag, \
-                                        entering, scratch);                                          \
-  }                                                                                           \
-  extern "C" T csgc_k_table_first_polys_##S(const void *u, const T *o, const T *d, T tmin, T extent,     \
-                                            int32_t *tag, int32_t *entering, void *scratch) {      \
-    return tableFirst<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag,   \
-                                      entering, scratch);                                            \
   }                                                                                           \
   extern "C" int32_t csgc_k_table_normal_##S(const void *u, int32_t k, const T *x, T *n) {      \
     return tableNormal<T>(*static_cast<const TableUnion<T> *>(u), k, x, n);                    \

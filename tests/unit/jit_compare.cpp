@@ -5,6 +5,7 @@
 // f32 and the FMA mode are held to the engine tolerance instead.
 #include "compiler/interp/interp_backend.h"
 #include "compiler/jit/jit.h"
+#include "compiler/jit/tables.h"
 #include "jit_scenes.h"
 #include "runtime/kernels/kernels.h"
 
@@ -397,6 +398,9 @@ TEST_CASE("jit: large unions of plain leaves become tables, the rest stays unrol
   CHECK(jit::unrolledLeaves(scenes[5]) == 0);                        // every ball in the table
   // The turned box and the ball stay unrolled; the bars and the boxes are tables.
   CHECK(jit::unrolledLeaves(scenes[6]) == 2);
+  // Tables of 8 to 63 children serve the scalar entry points only.
+  CHECK(jit::tableKind(scenes[7], scenes[7].nodes[scenes[7].root].children[0]) == kernels::kTableSpheres);
+  CHECK(jit::unrolledLeaves(scenes[7]) == scenes[7].leaves.size());
   int framed = 0;
   for (const ir::Node &n : scenes[6].nodes)
     framed += n.bvhFramed();

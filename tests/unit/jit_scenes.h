@@ -154,6 +154,25 @@ inline std::vector<ir::Scene> jitTestScenes() {
     ir::buildBvhs(tables);
     scenes.push_back(std::move(tables));
   }
+  {
+    // Unions of 8 to 63 plain children: tables in the scalar entry points,
+    // walked unrolled by the packets.
+    SceneBuilder b;
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> pos(-1.3, 1.3), rad(0.1, 0.45);
+    std::vector<int> balls, boxes;
+    for (int i = 0; i < 40; ++i)
+      balls.push_back(b.sphere({pos(rng), pos(rng), pos(rng)}, rad(rng)));
+    for (int i = 0; i < 12; ++i) {
+      ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
+      ir::Real h = rad(rng) / 2;
+      boxes.push_back(b.box({c[0] - h, c[1] - h, c[2] - h}, {c[0] + h, c[1] + h, c[2] + h}));
+    }
+    b.unite({b.unite(balls), b.intersect({b.unite(boxes), b.sphere({0, 0, 0}, 1.4)})});
+    ir::Scene mid = b.finish(-1, "40 balls and 12 boxes (scalar tables, unrolled packets)");
+    ir::buildBvhs(mid);
+    scenes.push_back(std::move(mid));
+  }
   return scenes;
 }
 

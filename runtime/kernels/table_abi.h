@@ -1,0 +1,38 @@
+// table_abi.h: the table-union walks (table_union.h) as C functions.
+//
+// The kernel bitcode (bitcode.cpp) defines them for generated code, which
+// calls them with a constant TableUnion<T> `u`; the JIT instead resolves
+// them to the same functions compiled into the host (compiler/jit/
+// host_kernels.cpp), so that a scene's module does not recompile them.
+#pragma once
+
+#include "runtime/kernels/table_union.h"
+
+#include <cstdint>
+
+#define CSGC_TABLE_WALKS(T, S)                                                                \
+                                                              \
+  extern "C" int32_t csgc_k_table_spheres_##S(const void *u, const T *o, const T *d, T tmin,    \
+                                              int32_t firstOnly, T wlo, T whi, T extent,       \
+                                              void *out, void *scratch) {                      \
+    return tableUnion<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin,     \
+                                        firstOnly != 0, wlo, whi, extent,                      \
+                                        static_cast<Span<T> *>(out), scratch);                 \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_table_polys_##S(const void *u, const T *o, const T *d, T tmin,      \
+                                            int32_t firstOnly, T wlo, T whi, T extent,         \
+                                            void *out, void *scratch) {                        \
+    return tableUnion<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin,       \
+                                      firstOnly != 0, wlo, whi, extent,                        \
+                                      static_cast<Span<T> *>(out), scratch);                   \
+  }                                                                                           \
+  extern "C" T csgc_k_table_first_spheres_##S(const void *u, const T *o, const T *d, T tmin, T extent,   \
+                                              int32_t *tag, int32_t *entering, void *scratch) {    \
+    return tableFirst<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag, \
+                                        entering, scratch);                                          \
+  }                                                                                           \
+  extern "C" T csgc_k_table_first_polys_##S(const void *u, const T *o, const T *d, T tmin, T extent,     \
+                                            int32_t *tag, int32_t *entering, void *scratch) {      \
+    return tableFirst<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag,   \
+                                      entering, scratch);                                            \
+  }
