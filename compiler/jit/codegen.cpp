@@ -124,10 +124,11 @@ public:
     Function *phiPacket = want(3) ? emitPhiPacket(eval, prepare, evalLane) : nullptr;
     Function *hitPacket = want(4) ? emitHitPacket(eval, prepare, evalLane, normal) : nullptr;
     Function *entries[] = {phi, hit, crossings, phiPacket, hitPacket};
-    if (frameTooLarge)
-      return internalError("the scene's span buffers need " + Twine(frameTooLarge >> 10) +
-                           " KiB of stack in one function, more than the " + Twine(kMaxFrameBytes >> 10) +
-                           " KiB generated code may use");
+    if (frameTooLarge) // a limit of the generated code, not a fault
+      return make_error<StringError>("the scene's span buffers need " + Twine(frameTooLarge >> 10) +
+                                         " KiB of stack in one function, more than the " +
+                                         Twine(kMaxFrameBytes >> 10) + " KiB generated code may use",
+                                     inconvertibleErrorCode());
     if (opt.jitThunks) {
       // Only the thunks are looked up; the entries stay internal so that
       // modules compiled for different entry points never clash.

@@ -2,6 +2,7 @@
 #include "compiler/jit/llvm_support.h"
 
 #include <llvm/Passes/PassBuilder.h>
+#include <llvm/Transforms/IPO/GlobalDCE.h>
 
 namespace csgc::jit {
 
@@ -33,13 +34,18 @@ void optimizeModule(Module &m, TargetMachine &tm, int level) {
   pb.registerFunctionAnalyses(fam);
   pb.registerLoopAnalyses(lam);
   pb.crossRegisterProxies(lam, fam, cgam, mam);
+  // First and last, drop the kernels this scene does not call: the O0
+  // pipeline would keep them (and inline into them), and code generation
+  // would compile them all.
   ModulePassManager mpm;
+  mpm.addPass(GlobalDCEPass());
   switch (level) {
-  case 0: mpm = pb.buildO0DefaultPipeline(OptimizationLevel::O0); break;
-  case 1: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O1); break;
-  case 2: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O2); break;
-  default: mpm = pb.buildPerModuleDefaultPipeline(OptimizationLevel::O3); break;
+  case 0: mpm.addPass(pb.buildO0DefaultPipeline(OptimizationLevel::O0)); break;
+  case 1: mpm.addPass(pb.buildPerModuleDefaultPipeline(OptimizationLevel::O1)); break;
+  case 2: mpm.addPass(pb.buildPerModuleDefaultPipeline(OptimizationLevel::O2)); break;
+  default: mpm.addPass(pb.buildPerModuleDefaultPipeline(OptimizationLevel::O3)); break;
   }
+  mpm.addPass(GlobalDCEPass());
   mpm.run(m, mam);
 }
 
