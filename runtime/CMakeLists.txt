@@ -42,3 +42,19 @@ add_custom_command(OUTPUT ${header_cpp}
 list(APPEND embedded_sources ${header_cpp})
 # csgc::embedded::<SYMBOL>[] and <SYMBOL>Size, see embed_bytes.cmake.
 add_library(csgc_kernels_bitcode STATIC ${embedded_sources})
+
+# The table walks compiled into csgc for its JIT (compiler/jit/host_kernels.h)
+# by the same clang++ and flags as the bitcode: GCC's code for them ran 2-3
+# times slower. Not instrumented in sanitizer builds (like the bitcode).
+set(host_walks_obj ${CMAKE_CURRENT_BINARY_DIR}/host_walks.o)
+add_custom_command(OUTPUT ${host_walks_obj}
+  COMMAND ${CSGC_CLANGXX} -std=c++20 -O2 -g0 -fPIC -ffp-contract=off
+          -fno-math-errno -fno-exceptions -fno-rtti -fno-stack-protector
+          -I${PROJECT_SOURCE_DIR}
+          -MD -MF ${host_walks_obj}.d -c ${CMAKE_CURRENT_SOURCE_DIR}/kernels/host_walks.cpp -o ${host_walks_obj}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/host_walks.cpp ${kernel_headers}
+  DEPFILE ${host_walks_obj}.d
+  COMMENT "Compiling the table walks for the JIT's host (clang++)"
+  VERBATIM)
+add_library(csgc_kernels_host STATIC ${host_walks_obj})
+set_target_properties(csgc_kernels_host PROPERTIES LINKER_LANGUAGE CXX)

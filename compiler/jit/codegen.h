@@ -25,7 +25,8 @@ struct CodegenOptions {
   bool fma = false;      // kernels compiled with contraction, `contract` on our own arithmetic
   bool jitThunks = false;
   // The table walks (host_kernels.h) only declared, for the JIT to resolve
-  // to this program's copy; off for object files, which carry their own.
+  // to this program's copy (tier-0 code); off for optimized code and
+  // object files, which compile their own.
   bool hostKernels = false;
   std::string thunkPrefix = "csgc_jit"; // the thunks' names: <thunkPrefix>_<entry>_<f32|f64>
   int packetF32 = 4, packetF64 = 2;

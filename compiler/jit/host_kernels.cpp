@@ -1,26 +1,24 @@
-// host_kernels.cpp: the table-union walks compiled into this program, for
-// the JIT (host_kernels.h). The same source as the kernel bitcode's, with
-// the same IEEE rules (no contraction), so the answers are the same.
+// host_kernels.cpp: the list of host_kernels.h, from runtime/kernels/host_walks.cpp.
 #include "compiler/jit/host_kernels.h"
 
-#include "runtime/kernels/table_abi.h"
-
-using namespace csgc::kernels;
-
-CSGC_TABLE_WALKS(double, f64)
-CSGC_TABLE_WALKS(float, f32)
+extern "C" {
+struct csgc_host_walk {
+  const char *name;
+  void *address;
+};
+extern const csgc_host_walk csgc_host_walks[];
+extern const int csgc_host_walk_count;
+}
 
 namespace csgc::jit {
 
 const std::vector<HostKernel> &hostKernels() {
-  static const std::vector<HostKernel> all = {
-#define CSGC_HOST_KERNEL(name) {#name, reinterpret_cast<void *>(&name)}
-      CSGC_HOST_KERNEL(csgc_k_table_spheres_f64),       CSGC_HOST_KERNEL(csgc_k_table_polys_f64),
-      CSGC_HOST_KERNEL(csgc_k_table_first_spheres_f64), CSGC_HOST_KERNEL(csgc_k_table_first_polys_f64),
-      CSGC_HOST_KERNEL(csgc_k_table_spheres_f32),       CSGC_HOST_KERNEL(csgc_k_table_polys_f32),
-      CSGC_HOST_KERNEL(csgc_k_table_first_spheres_f32), CSGC_HOST_KERNEL(csgc_k_table_first_polys_f32),
-#undef CSGC_HOST_KERNEL
-  };
+  static const std::vector<HostKernel> all = [] {
+    std::vector<HostKernel> v;
+    for (int i = 0; i < csgc_host_walk_count; ++i)
+      v.push_back({csgc_host_walks[i].name, csgc_host_walks[i].address});
+    return v;
+  }();
   return all;
 }
 

@@ -23,6 +23,10 @@
 #include <cstdlib>
 #include <limits>
 
+// The walk's small helpers are lambdas; inline them whatever the compiler
+// (GCC, which builds csgc's own copy, otherwise calls them: 3x slower).
+#define CSGC_INLINE __attribute__((always_inline))
+
 namespace csgc::kernels {
 
 // One BVH node: box lo, hi (rounded outward); an inner node has children
@@ -93,7 +97,7 @@ namespace detail {
 // The span of a child made of half-spaces, as the interpreter's leafSpan
 // forms it; false when the line misses it.
 template <class T>
-inline bool polySpan(const TableUnion<T> &u, const TablePoly<T> &item, const T o[3], const T d[3], T extent,
+[[gnu::always_inline]] inline bool polySpan(const TableUnion<T> &u, const TablePoly<T> &item, const T o[3], const T d[3], T extent,
                      Span<T> &s) {
   convexBegin(s);
   for (int32_t i = 0; i < item.count; ++i) {
@@ -121,7 +125,7 @@ inline bool polySpan(const TableUnion<T> &u, const TablePoly<T> &item, const T o
 }
 
 template <class T>
-inline bool sphereSpan(const TableUnion<T> &u, const TableSphere<T> &item, const T o[3], const T d[3], T extent,
+[[gnu::always_inline]] inline bool sphereSpan(const TableUnion<T> &u, const TableSphere<T> &item, const T o[3], const T d[3], T extent,
                        Span<T> &s) {
   T t0, t1;
   convexBegin(s);
@@ -196,36 +200,36 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
     boxes.widen(pad);
 
   const bool windowed = wlo > -inf || whi < inf;
-  auto meets = [&](const T box[6], T &tNear) {
+  auto meets = [&](const T box[6], T &tNear) CSGC_INLINE {
     T tFar;
     return boxes.interval(box, tNear, tFar) && tFar >= wlo && tNear <= whi;
   };
-  auto pruned = [&](T tNear) {
+  auto pruned = [&](T tNear) CSGC_INLINE {
     if (!(best < inf) || !(tNear > best))
       return false;
     T m = detail::maxOf(detail::absOf(best), detail::absOf(tNear));
     return tNear - best > 2 * tolerance(m, extent);
   };
-  auto childSpan = [&](int32_t k, Span<T> &s) {
+  auto childSpan = [&](int32_t k, Span<T> &s) CSGC_INLINE {
     if constexpr (Kind == kTableSpheres)
       return detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o, d, extent, s);
     else
       return detail::polySpan(u, static_cast<const TablePoly<T> *>(u.items)[k], o, d, extent, s);
   };
-  auto itemBox = [&](int32_t k) -> const T * {
+  auto itemBox = [&](int32_t k) CSGC_INLINE -> const T * {
     if constexpr (Kind == kTableSpheres)
       return static_cast<const TableSphere<T> *>(u.items)[k].box;
     else
       return static_cast<const TablePoly<T> *>(u.items)[k].box;
   };
-  auto putAside = [&](Entry e) {
+  auto putAside = [&](Entry e) CSGC_INLINE {
     if (asideN == b.asideCap && !b.grow(u, accN, asideN))
       return false;
     b.aside[asideN++] = e;
     return true;
   };
   // firstOnly: merged into acc as they come; else gathered for one merge.
-  auto visitItem = [&](int32_t k) {
+  auto visitItem = [&](int32_t k) CSGC_INLINE {
     Span<T> s;
     if (!childSpan(k, s))
       return true;

@@ -174,9 +174,14 @@ TEST_CASE("jit: FMA mode and lower optimization levels agree within the toleranc
 
 TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and after the tier-up", "[jit]") {
   // -O0 and -O3 builds compute the same IEEE operations (no fast-math), so
-  // the answers do not change when the optimized build takes over.
+  // the answers do not change when the optimized build takes over; nor
+  // where tier-0 code calls csgc's own table walks (host_kernels.h) and the
+  // optimized code its own copy (a union through a BVH, unrolled; tables at
+  // the root; tables below it).
   std::vector<TestRay> rays = randomRays(200, 23);
-  const ir::Scene scene = jitTestScenes()[3];
+  const size_t which = GENERATE(3, 5, 6);
+  INFO("scene " << which);
+  const ir::Scene scene = jitTestScenes()[which];
   std::string error;
   auto full = jit::compileScene(scene, {}, &error);
   REQUIRE(full);
@@ -193,11 +198,14 @@ TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and
   auto start = std::chrono::steady_clock::now();
   while (after < 20 && std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
     ++rounds;
-    if (jit::tierUpsDone(*tiered) == 2) // phi's and hit's
+    if (jit::tierUpsDone(*tiered) == 3) // phi's and hit's in f64, phi's in f32
       ++after;
     for (const TestRay &r : rays) {
       double t = a.phi_f64(a.self, r.o, r.d, 0), u = b.phi_f64(b.self, r.o, r.d, 0);
       mismatches += !(t == u || (std::isnan(t) && std::isnan(u)));
+      const float of[3] = {float(r.o[0]), float(r.o[1]), float(r.o[2])};
+      const float df[3] = {float(r.d[0]), float(r.d[1]), float(r.d[2])};
+      mismatches += !(a.phi_f32(a.self, of, df, 0) == b.phi_f32(b.self, of, df, 0));
       hits += std::isfinite(t);
       csgc_hit_f64 ha{}, hb{};
       a.hit_f64(a.self, r.o, r.d, 0, &ha);

@@ -1,0 +1,29 @@
+// host_walks.cpp: the table-union walks (table_abi.h) compiled into csgc for
+// its JIT (compiler/jit/host_kernels.h), and their list.
+//
+// Built by the same clang++ as the kernel bitcode (runtime/CMakeLists.txt),
+// with the same IEEE rules (no contraction), so the answers are the
+// bitcode's; GCC's code for the walk ran 2-3 times slower (it keeps the
+// state its helper lambdas share in memory).
+#include "runtime/kernels/table_abi.h"
+
+using namespace csgc::kernels;
+
+CSGC_TABLE_WALKS(double, f64)
+CSGC_TABLE_WALKS(float, f32)
+
+extern "C" {
+struct csgc_host_walk {
+  const char *name;
+  void *address;
+};
+#define CSGC_HOST_WALK(name) {#name, reinterpret_cast<void *>(&name)}
+extern const csgc_host_walk csgc_host_walks[] = {
+    CSGC_HOST_WALK(csgc_k_table_spheres_f64),       CSGC_HOST_WALK(csgc_k_table_polys_f64),
+    CSGC_HOST_WALK(csgc_k_table_first_spheres_f64), CSGC_HOST_WALK(csgc_k_table_first_polys_f64),
+    CSGC_HOST_WALK(csgc_k_table_spheres_f32),       CSGC_HOST_WALK(csgc_k_table_polys_f32),
+    CSGC_HOST_WALK(csgc_k_table_first_spheres_f32), CSGC_HOST_WALK(csgc_k_table_first_polys_f32),
+};
+#undef CSGC_HOST_WALK
+extern const int csgc_host_walk_count = sizeof csgc_host_walks / sizeof csgc_host_walks[0];
+}
