@@ -24,6 +24,7 @@
 #include <cfloat>
 #include <limits>
 #include <optional>
+#include <unordered_set>
 
 namespace csgc::embedded {
 extern const unsigned char kKernelsBitcode_off[];
@@ -1305,6 +1306,39 @@ private:
   }
 };
 
+// Reads the bodies of the kernels the scene's functions call, directly or
+// not, and drops the others unread (parsing the whole bitcode cost every
+// module several milliseconds).
+Error materializeReached(Module &m) {
+  std::vector<Function *> work;
+  std::unordered_set<Function *> seen;
+  for (Function &f : m)
+    if (!f.isMaterializable() && !f.isDeclaration() && seen.insert(&f).second)
+      work.push_back(&f);
+  while (!work.empty()) {
+    Function *f = work.back();
+    work.pop_back();
+    for (BasicBlock &bb : *f)
+      for (Instruction &i : bb)
+        for (Value *op : i.operands()) {
+          auto *g = dyn_cast<Function>(op->stripPointerCasts());
+          if (!g || !seen.insert(g).second)
+            continue;
+          if (g->isMaterializable())
+            if (Error e = g->materialize())
+              return e;
+          if (!g->isDeclaration())
+            work.push_back(g);
+        }
+  }
+  for (auto it = m.begin(); it != m.end();) {
+    Function &f = *it++;
+    if (f.isMaterializable())
+      f.eraseFromParent();
+  }
+  return m.materializeAll();
+}
+
 } // namespace
 
 Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const ir::Scene &scene,
@@ -1314,7 +1348,8 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
   const unsigned char *bytes = opt.fma ? embedded::kKernelsBitcode_fast : embedded::kKernelsBitcode_off;
   std::size_t size = opt.fma ? embedded::kKernelsBitcode_fastSize : embedded::kKernelsBitcode_offSize;
   MemoryBufferRef buffer(StringRef(reinterpret_cast<const char *>(bytes), size), "csgc_kernels");
-  Expected<std::unique_ptr<Module>> parsed = parseBitcodeFile(buffer, context);
+  // Lazily: a body is read only when the scene's code reaches it (below).
+  Expected<std::unique_ptr<Module>> parsed = getLazyBitcodeModule(buffer, context);
   if (!parsed)
     return parsed.takeError();
   std::unique_ptr<Module> m = std::move(*parsed);
@@ -1353,6 +1388,8 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
     if (Error e = gen.emit())
       return std::move(e);
   }
+  if (Error e = materializeReached(*m))
+    return std::move(e);
   std::string problems;
   raw_string_ostream os(problems);
   if (verifyModule(*m, &os))
