@@ -20,7 +20,7 @@ def main():
     a.loglog(n, [r[2] for r in rows], "o-", label="csgc (exact CSG, interpreter)")
     jit = [(r[0], r[4]) for r in rows if len(r) > 4 and r[4] is not None]
     if jit:
-        a.loglog([p[0] for p in jit], [p[1] for p in jit], "^-", label="csgc (exact CSG, JIT tables)")
+        a.loglog([p[0] for p in jit], [p[1] for p in jit], "^-", label="csgc (exact CSG, JIT: tables from 8 children)")
     a.loglog(n, [r[3] for r in rows], "s--", label="Embree 3 (spheres only)")
     a.set_xlabel("spheres N")
     a.set_ylabel("primary rays / s (millions)")

@@ -12,12 +12,13 @@ namespace {
 
 class InterpBackend final : public Backend {
 public:
-  explicit InterpBackend(const ir::Scene &scene);
+  InterpBackend(const ir::Scene &scene, int widthF64, int widthF32);
   const csgc_scene &table() const override { return table_; }
   const char *name() const override { return "interp"; }
 
   Interpreter<float> f32;
   Interpreter<double> f64;
+  int widthF64, widthF32; // the packets' lanes
 
 private:
   csgc_scene table_{};
@@ -28,18 +29,18 @@ template <class T> struct Abi;
 template <> struct Abi<double> {
   using Hit = csgc_hit_f64;
   using Crossing = csgc_crossing_f64;
-  static constexpr int W = kInterpPacketWidthF64;
   static const Interpreter<double> &interp(const void *self) {
     return static_cast<const InterpBackend *>(self)->f64;
   }
+  static int width(const void *self) { return static_cast<const InterpBackend *>(self)->widthF64; }
 };
 template <> struct Abi<float> {
   using Hit = csgc_hit_f32;
   using Crossing = csgc_crossing_f32;
-  static constexpr int W = kInterpPacketWidthF32;
   static const Interpreter<float> &interp(const void *self) {
     return static_cast<const InterpBackend *>(self)->f32;
   }
+  static int width(const void *self) { return static_cast<const InterpBackend *>(self)->widthF32; }
 };
 
 template <class T> T phiEntry(const void *self, const T o[3], const T d[3], T tmin) {
@@ -72,8 +73,7 @@ int32_t crossingsEntry(const void *self, const T o[3], const T d[3], T tmin,
   return n;
 }
 
-template <class T> void loadLane(const T *rays, int lane, T o[3], T d[3]) {
-  constexpr int W = Abi<T>::W;
+template <class T> void loadLane(const T *rays, int W, int lane, T o[3], T d[3]) {
   for (int k = 0; k < 3; ++k) {
     o[k] = rays[k * W + lane];
     d[k] = rays[(3 + k) * W + lane];
@@ -81,19 +81,20 @@ template <class T> void loadLane(const T *rays, int lane, T o[3], T d[3]) {
 }
 
 template <class T> void phiPacketEntry(const void *self, const T *rays, T tmin, T *t_out) {
-  for (int lane = 0; lane < Abi<T>::W; ++lane) {
+  const int W = Abi<T>::width(self);
+  for (int lane = 0; lane < W; ++lane) {
     T o[3], d[3];
-    loadLane(rays, lane, o, d);
+    loadLane(rays, W, lane, o, d);
     t_out[lane] = Abi<T>::interp(self).phi(o, d, tmin);
   }
 }
 
 template <class T>
 void hitPacketEntry(const void *self, const T *rays, T tmin, T *out, int32_t *leaf_out) {
-  constexpr int W = Abi<T>::W;
+  const int W = Abi<T>::width(self);
   for (int lane = 0; lane < W; ++lane) {
     T o[3], d[3];
-    loadLane(rays, lane, o, d);
+    loadLane(rays, W, lane, o, d);
     RayHit<T> h = Abi<T>::interp(self).hit(o, d, tmin);
     out[lane] = h.t;
     for (int k = 0; k < 3; ++k)
@@ -102,12 +103,13 @@ void hitPacketEntry(const void *self, const T *rays, T tmin, T *out, int32_t *le
   }
 }
 
-InterpBackend::InterpBackend(const ir::Scene &scene) : f32(scene), f64(scene) {
+InterpBackend::InterpBackend(const ir::Scene &scene, int wF64, int wF32)
+    : f32(scene), f64(scene), widthF64(wF64), widthF32(wF32) {
   table_.self = this;
   table_.leaf_count = static_cast<int32_t>(scene.leaves.size());
   table_.max_crossings = scene.maxCrossings();
-  table_.packet_width_f64 = kInterpPacketWidthF64;
-  table_.packet_width_f32 = kInterpPacketWidthF32;
+  table_.packet_width_f64 = widthF64;
+  table_.packet_width_f32 = widthF32;
   for (int k = 0; k < 3; ++k) {
     table_.bounds_lo[k] = static_cast<double>(scene.bounds.lo[k]);
     table_.bounds_hi[k] = static_cast<double>(scene.bounds.hi[k]);
@@ -127,8 +129,8 @@ InterpBackend::InterpBackend(const ir::Scene &scene) : f32(scene), f64(scene) {
 
 } // namespace
 
-std::unique_ptr<Backend> makeInterpreterBackend(const ir::Scene &scene) {
-  return std::make_unique<InterpBackend>(scene);
+std::unique_ptr<Backend> makeInterpreterBackend(const ir::Scene &scene, int widthF64, int widthF32) {
+  return std::make_unique<InterpBackend>(scene, widthF64, widthF32);
 }
 
 } // namespace csgc

@@ -15,7 +15,10 @@ constexpr int kInterpPacketWidthF64 = 8;
 constexpr int kInterpPacketWidthF32 = 16;
 
 // A backend that owns an Interpreter<float> and an Interpreter<double> of the
-// scene and fills every entry of csgc_scene.
-std::unique_ptr<Backend> makeInterpreterBackend(const ir::Scene &scene);
+// scene and fills every entry of csgc_scene; its packets have the given
+// widths (the JIT's own when it answers for a JIT entry point it could not
+// compile, so that callers' packets stay the size they were told).
+std::unique_ptr<Backend> makeInterpreterBackend(const ir::Scene &scene, int widthF64 = kInterpPacketWidthF64,
+                                                int widthF32 = kInterpPacketWidthF32);
 
 } // namespace csgc

@@ -325,7 +325,7 @@ private:
 
   void *fallback(Entry e, bool f32) const {
     std::call_once(interpOnce_, [&] {
-      interp_ = makeInterpreterBackend(scene_);
+      interp_ = makeInterpreterBackend(scene_, target_.widths.f64, target_.widths.f32);
       fallbackSelf_.store(interp_->table().self);
     });
     const csgc_scene &t = interp_->table();

@@ -140,3 +140,45 @@ TEST_CASE("interpreter: concurrent calls share no state", "[interp]") {
   CHECK(a == a2);
   CHECK(b == b2);
 }
+
+TEST_CASE("interpreter: packets of the widths the backend was made with", "[interp]") {
+  // The JIT answers a packet entry it could not compile from an interpreter
+  // made with the JIT's widths (8 / 4 on AVX2 hosts): every lane of those,
+  // and nothing past them.
+  SceneBuilder b;
+  b.sphere({0, 0, 0}, 1);
+  const ir::Scene scene = b.finish();
+  for (auto [w64, w32] : {std::pair{2, 4}, std::pair{4, 8}, std::pair{8, 16}}) {
+    INFO("widths " << w64 << " " << w32);
+    auto backend = makeInterpreterBackend(scene, w64, w32);
+    const csgc_scene &s = backend->table();
+    CHECK(s.packet_width_f64 == w64);
+    CHECK(s.packet_width_f32 == w32);
+    std::vector<double> rd(6 * w64), td(w64 + 1, -7), outd(4 * w64 + 1, -7);
+    std::vector<float> rf(6 * w32), tf(w32 + 1, -7);
+    std::vector<int32_t> leafd(w64 + 1, -7);
+    for (int l = 0; l < w64; ++l) { // from z = 5 + l straight down onto the ball
+      rd[2 * w64 + l] = 5 + l;
+      rd[5 * w64 + l] = -1;
+    }
+    for (int l = 0; l < w32; ++l) {
+      rf[2 * w32 + l] = 5.0f + float(l);
+      rf[5 * w32 + l] = -1;
+    }
+    s.phi_packet_f64(s.self, rd.data(), 0, td.data());
+    s.hit_packet_f64(s.self, rd.data(), 0, outd.data(), leafd.data());
+    s.phi_packet_f32(s.self, rf.data(), 0, tf.data());
+    for (int l = 0; l < w64; ++l) {
+      CHECK(td[l] == Approx(4 + l));
+      CHECK(outd[l] == Approx(4 + l));
+      CHECK(outd[3 * w64 + l] == Approx(1)); // normal z
+      CHECK(leafd[l] == 0);
+    }
+    for (int l = 0; l < w32; ++l)
+      CHECK(tf[l] == Approx(4 + l));
+    CHECK(td[w64] == -7); // nothing written past the lanes
+    CHECK(leafd[w64] == -7);
+    CHECK(outd[4 * w64] == -7);
+    CHECK(tf[w32] == -7);
+  }
+}
