@@ -1,14 +1,7 @@
 // host_kernels.cpp: the list of host_kernels.h, from runtime/kernels/host_walks.cpp.
 #include "compiler/jit/host_kernels.h"
 
-extern "C" {
-struct csgc_host_walk {
-  const char *name;
-  void *address;
-};
-extern const csgc_host_walk csgc_host_walks[];
-extern const int csgc_host_walk_count;
-}
+#include "runtime/kernels/table_abi.h"
 
 namespace csgc::jit {
 

@@ -13,10 +13,6 @@ CSGC_TABLE_WALKS(double, f64)
 CSGC_TABLE_WALKS(float, f32)
 
 extern "C" {
-struct csgc_host_walk {
-  const char *name;
-  void *address;
-};
 #define CSGC_HOST_WALK(name) {#name, reinterpret_cast<void *>(&name)}
 extern const csgc_host_walk csgc_host_walks[] = {
     CSGC_HOST_WALK(csgc_k_table_spheres_f64),       CSGC_HOST_WALK(csgc_k_table_polys_f64),

@@ -36,3 +36,13 @@
     return tableFirst<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag,   \
                                       entering, scratch);                                            \
   }
+
+// The walks compiled into csgc (host_walks.cpp), by name, for the JIT.
+extern "C" {
+struct csgc_host_walk {
+  const char *name;
+  void *address;
+};
+extern const csgc_host_walk csgc_host_walks[];
+extern const int csgc_host_walk_count;
+}

@@ -144,19 +144,21 @@ TEST_CASE("interpreter: concurrent calls share no state", "[interp]") {
 TEST_CASE("interpreter: packets of the widths the backend was made with", "[interp]") {
   // The JIT answers a packet entry it could not compile from an interpreter
   // made with the JIT's widths (8 / 4 on AVX2 hosts): every lane of those,
-  // and nothing past them.
+  // and nothing past them. The buffers have room for the widest packets, so
+  // a backend that used other widths fails the checks instead of overrunning.
   SceneBuilder b;
   b.sphere({0, 0, 0}, 1);
   const ir::Scene scene = b.finish();
+  constexpr int kMost = 16;
   for (auto [w64, w32] : {std::pair{2, 4}, std::pair{4, 8}, std::pair{8, 16}}) {
     INFO("widths " << w64 << " " << w32);
     auto backend = makeInterpreterBackend(scene, w64, w32);
     const csgc_scene &s = backend->table();
     CHECK(s.packet_width_f64 == w64);
     CHECK(s.packet_width_f32 == w32);
-    std::vector<double> rd(6 * w64), td(w64 + 1, -7), outd(4 * w64 + 1, -7);
-    std::vector<float> rf(6 * w32), tf(w32 + 1, -7);
-    std::vector<int32_t> leafd(w64 + 1, -7);
+    std::vector<double> rd(6 * kMost), td(kMost, -7), outd(4 * kMost, -7);
+    std::vector<float> rf(6 * kMost), tf(kMost, -7);
+    std::vector<int32_t> leafd(kMost, -7);
     for (int l = 0; l < w64; ++l) { // from z = 5 + l straight down onto the ball
       rd[2 * w64 + l] = 5 + l;
       rd[5 * w64 + l] = -1;
@@ -176,9 +178,13 @@ TEST_CASE("interpreter: packets of the widths the backend was made with", "[inte
     }
     for (int l = 0; l < w32; ++l)
       CHECK(tf[l] == Approx(4 + l));
-    CHECK(td[w64] == -7); // nothing written past the lanes
-    CHECK(leafd[w64] == -7);
-    CHECK(outd[4 * w64] == -7);
-    CHECK(tf[w32] == -7);
+    for (int l = w64; l < kMost; ++l) { // nothing written past the lanes
+      CHECK(td[l] == -7);
+      CHECK(leafd[l] == -7);
+    }
+    for (int l = 4 * w64; l < 4 * kMost; ++l)
+      CHECK(outd[l] == -7);
+    for (int l = w32; l < kMost; ++l)
+      CHECK(tf[l] == -7);
   }
 }
