@@ -18,6 +18,14 @@ using kernels::Span;
 using ir::roundDown;
 using ir::roundUp;
 
+// A box in T, rounded outward: lo, then hi.
+template <class T> void outward(const ir::Box &b, T box[6]) {
+  for (int k = 0; k < 3; ++k) {
+    box[k] = roundDown<T>(b.lo[k]);
+    box[3 + k] = roundUp<T>(b.hi[k]);
+  }
+}
+
 // Scratch space reused by every call on this thread: calls on different
 // threads never share it, and one call never nests another.
 template <class T> struct Scratch {
@@ -94,10 +102,7 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     nt.childBegin = static_cast<int>(children_.size());
     children_.insert(children_.end(), node.children.begin(), node.children.end());
     nt.childEnd = static_cast<int>(children_.size());
-    for (int k = 0; k < 3; ++k) {
-      nt.box[k] = roundDown<T>(node.bounds.lo[k]);
-      nt.box[3 + k] = roundUp<T>(node.bounds.hi[k]);
-    }
+    outward(node.bounds, nt.box);
     // The kernels want room for na + nb spans, whatever the IR's tighter
     // static bound says, so capacities are recomputed from the children.
     int cap = 0;
@@ -140,14 +145,6 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     for (size_t k = 0; k < node.bvhItems.size(); ++k) {
       ItemT item{};
       item.node = node.bvhItems[k];
-      if (node.bvhFramed()) {
-        for (int a = 0; a < 3; ++a) {
-          item.box[a] = roundDown<T>(node.bvhFrame->itemBoxes[k].lo[a]);
-          item.box[3 + a] = roundUp<T>(node.bvhFrame->itemBoxes[k].hi[a]);
-        }
-      } else {
-        std::copy(nodes_[item.node].box, nodes_[item.node].box + 6, item.box);
-      }
       const NodeT &child = nodes_[item.node];
       item.spherePart = -1;
       if (child.kind == ir::NodeKind::Leaf) {
@@ -178,26 +175,36 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       nodes_[i].frame = static_cast<int>(frames_.size());
       frames_.push_back(f);
     }
-    for (size_t j = 0; j < node.bvh.size(); ++j) {
-      const ir::BvhNode &b = node.bvh[j];
-      BvhNodeT bt{};
-      const ir::Box &box = node.bvhFramed() ? node.bvhFrame->nodeBoxes[j] : b.box;
-      for (int k = 0; k < 3; ++k) {
-        bt.box[k] = roundDown<T>(box.lo[k]);
-        bt.box[3 + k] = roundUp<T>(box.hi[k]);
+    // The wide nodes, each child's box as the interpreter rounds boxes
+    // (the world box of a child that is an item: its node's box).
+    auto itemBox = [&](int k, T box[6]) {
+      if (!node.bvhFramed()) {
+        std::copy(nodes_[node.bvhItems[k]].box, nodes_[node.bvhItems[k]].box + 6, box);
+        return;
       }
-      bt.left = b.left < 0 ? -1 : base + b.left;
-      bt.right = b.right < 0 ? -1 : base + b.right;
-      bt.first = itemBase + b.first;
-      bt.count = b.count;
+      outward(node.bvhFrame->itemBoxes[k], box);
+    };
+    for (size_t j = 0; j < node.wideBvh.size(); ++j) {
+      const ir::WideBvhNode &w = node.wideBvh[j];
+      BvhNodeT bt{};
+      bt.count = w.count;
+      for (int c = 0; c < ir::kWideBvhArity; ++c) {
+        T box[6] = {kInf, kInf, kInf, -kInf, -kInf, -kInf}; // unused: empty
+        if (c < w.count && w.child[c] < 0)
+          itemBox(-w.child[c] - 1, box);
+        else if (c < w.count)
+          outward(node.bvhFramed() ? node.bvhFrame->wideBoxes[w.child[c]] : node.wideBvh[w.child[c]].box, box);
+        for (int k = 0; k < 3; ++k) {
+          bt.boxes.lo[k][c] = box[k];
+          bt.boxes.hi[k][c] = box[3 + k];
+        }
+        bt.child[c] = c >= w.count ? 0 : w.child[c] < 0 ? w.child[c] - itemBase : w.child[c] + base;
+      }
       bvh_.push_back(bt);
     }
+    outward(node.bvhFramed() ? node.bvhFrame->wideBoxes[0] : node.wideBvh[0].box, nodes_[i].bvhBox);
     nodes_[i].bvhRoot = base;
-    std::function<int(int)> depth = [&](int b) {
-      const ir::BvhNode &n = node.bvh[b];
-      return n.count > 0 ? 1 : 1 + std::max(depth(n.left), depth(n.right));
-    };
-    nodes_[i].bvhDepth = depth(0);
+    nodes_[i].bvhDepth = node.wideBvhDepth;
     windowed_ = windowed_ || i != scene.root; // the root's own BVH prunes by itself
     for (int c : node.children)
       deferred_[c] = 1;
@@ -386,7 +393,6 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
   // gap to it could not be closed) cannot change it. A child's spans lie in
   // its box, so they start no earlier than the box's tNear.
   const bool prune = line.firstOnly && i == root_;
-  const bool windowed = line.wlo > -kInf || line.whi < kInf;
   const size_t hitBase = bs.hits.size();
   Span<T> *acc = nullptr, *tmp = nullptr;
   int32_t accN = 0;
@@ -458,26 +464,25 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     frameBoxes.widen(pad);
   }
   const kernels::LineBoxes<T> &boxes = framed ? frameBoxes : *line.boxes;
-  // The traversal stack: depth-first, so it never holds more than the BVH's
-  // depth plus one entries (one entry put aside is taken back at a time).
+  // The traversal stack: depth-first, so it never holds more than
+  // arity - 1 entries per level plus one (and one entry put aside taken back).
   using Entry = typename BvhScratch<T>::Entry;
-  constexpr int kLocalStack = 64;
+  constexpr int W = ir::kWideBvhArity;
+  constexpr int kLocalStack = 96;
+  const int stackCap = (W - 1) * nodes_[i].bvhDepth + 2;
   Entry local[kLocalStack];
   std::vector<Entry> deep;
   Entry *stack = local;
-  if (nodes_[i].bvhDepth + 2 > kLocalStack) {
-    deep.resize(static_cast<size_t>(nodes_[i].bvhDepth) + 2);
+  if (stackCap > kLocalStack) {
+    deep.resize(static_cast<size_t>(stackCap));
     stack = deep.data();
   }
-  int top = 0;
-  // A box the line meets within the window.
-  auto meets = [&](const T box[6], T &near) __attribute__((always_inline)) {
-    T far;
-    return boxes.interval(box, near, far) && far >= line.wlo && near <= line.whi;
-  };
-  T tNear;
-  if (meets(bvh_[nodes_[i].bvhRoot].box, tNear))
-    stack[top++] = {nodes_[i].bvhRoot, tNear};
+  int32_t top = 0;
+  {
+    T tNear, tFar;
+    if (boxes.interval(self.bvhBox, tNear, tFar) && tFar >= line.wlo && tNear <= line.whi)
+      stack[top++] = {nodes_[i].bvhRoot, tNear};
+  }
   // The first crossing moves later when a child extends the span that holds
   // tmin, so a box put aside is not dropped: it is looked at again once the
   // stack is empty, until every box put aside starts past the crossing.
@@ -496,36 +501,20 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
       bs.aside.pop_back();
     }
     auto [b, near] = stack[--top];
-    if (prune && pruned(near)) {
+    if (prune && pruned(near)) { // a node or an item past the crossing
       bs.aside.push_back({b, near});
       continue;
     }
-    if (b < 0) { // an item put aside (below)
+    if (b < 0) { // an item (-(k + 1)) whose box the line meets
       visitItem(-b - 1);
       continue;
     }
+    // The children whose boxes the line meets within the window, nearest
+    // popped first.
     const BvhNodeT &bn = bvh_[b];
-    if (bn.count == 0) {
-      T n0, n1;
-      bool h0 = meets(bvh_[bn.left].box, n0);
-      bool h1 = meets(bvh_[bn.right].box, n1);
-      kernels::pushNearerLast(stack, top, bn.left, h0, n0, bn.right, h1, n1);
-      continue;
-    }
-    for (int k = bn.first; k < bn.first + bn.count; ++k) {
-      if (prune || windowed) {
-        // The item's own box decides too (outside the window: skipped; past
-        // the crossing: put aside like a BVH node, encoded as -(k + 1)).
-        T n;
-        if (!meets(items_[k].box, n))
-          continue;
-        if (prune && pruned(n)) {
-          bs.aside.push_back({-k - 1, n});
-          continue;
-        }
-      }
-      visitItem(k);
-    }
+    T tn[W], tf[W];
+    const unsigned mask = kernels::wideIntervals<T, W>(boxes, bn.boxes, bn.count, line.wlo, line.whi, tn, tf);
+    kernels::pushNearestLast<Entry, T, W>(stack, top, bn.child, mask, tn);
   }
   bs.aside.resize(asideBase);
   if (prune) {

@@ -67,6 +67,7 @@ private:
     int bvhRoot = -1; // in bvh_, for a union evaluated through its BVH
     int bvhDepth = 0; // its levels
     int frame = -1;   // in frames_: its BVH's boxes are in that frame
+    T bvhBox[6];      // the BVH root's box (in the frame, if any)
   };
   // A BVH frame (ir::Node::bvhFrame) in T, its entries' magnitudes, and the
   // union's world box as centre c and |half extents|_1 h1 (rounded up).
@@ -74,10 +75,13 @@ private:
     T r[3][3], abs[3][3];
     T c[3], h1;
   };
+  // A node of a union's wide BVH (ir::WideBvhNode): its children's boxes
+  // (rounded outward; empty past count) and the children, >= 0 a node in
+  // bvh_, < 0 the item -child - 1 in items_.
   struct BvhNodeT {
-    T box[6]; // lo, then hi (rounded outward)
-    int left, right;  // in bvh_ (inner nodes)
-    int first, count; // in items_ (count > 0: a leaf)
+    kernels::WideBoxes<T, ir::kWideBvhArity> boxes;
+    int32_t child[ir::kWideBvhArity];
+    int count;
   };
   struct Line {
     const T *o, *d;
@@ -124,11 +128,10 @@ private:
   std::vector<int> children_;
   std::vector<int> nodeCap_; // spans a node can produce (capacity of its slot)
   std::vector<BvhNodeT> bvh_;  // every BVH union's nodes
-  // A BVH leaf's child, all a traversal reads of it in one record: its box
-  // (in the BVH's frame, if any), its node, and for an unmapped leaf that is
-  // one sphere (a union of balls) the sphere itself.
+  // A BVH leaf's child, all a traversal reads of it in one record: its node,
+  // and for an unmapped leaf that is one sphere (a union of balls) the
+  // sphere itself.
   struct ItemT {
-    T box[6];
     int node;
     int spherePart = -1; // the sphere's global part index, or -1
     T sphere[4];         // centre, radius

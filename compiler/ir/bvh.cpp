@@ -176,6 +176,115 @@ void buildBvh(const std::vector<Box> &boxes, std::vector<BvhNode> &bvh, std::vec
 
 namespace {
 
+Real area(const Box &b) {
+  const Real dx = b.hi[0] - b.lo[0], dy = b.hi[1] - b.lo[1], dz = b.hi[2] - b.lo[2];
+  return 2 * (dx * dy + dy * dz + dz * dx);
+}
+
+class Collapser {
+public:
+  Collapser(const std::vector<BvhNode> &bvh, const std::vector<Box> &nodeBoxes, std::vector<WideBvhNode> &wide)
+      : bvh_(bvh), boxes_(nodeBoxes), wide_(wide) {}
+
+  // Fills wide node w from binary node b; returns its levels.
+  int fromNode(int w, int b) {
+    const BvhNode &n = bvh_[b];
+    if (n.count > 0)
+      return fromItems(w, n.first, n.count);
+    // A child slot: an item (-k - 1) or a binary node (>= 0) still closed.
+    std::vector<int> slots{n.left, n.right};
+    for (;;) {
+      int pick = -1;
+      for (size_t i = 0; i < slots.size(); ++i) {
+        if (slots[i] < 0)
+          continue;
+        const BvhNode &c = bvh_[slots[i]];
+        const size_t grown = slots.size() - 1 + (c.count > 0 ? size_t(c.count) : 2);
+        if (grown <= size_t(kWideBvhArity) && (pick < 0 || area(boxes_[slots[i]]) > area(boxes_[slots[pick]])))
+          pick = static_cast<int>(i);
+      }
+      if (pick < 0)
+        break;
+      const BvhNode &c = bvh_[slots[pick]];
+      slots.erase(slots.begin() + pick);
+      if (c.count > 0) {
+        for (int k = c.first; k < c.first + c.count; ++k)
+          slots.push_back(-k - 1);
+      } else {
+        slots.push_back(c.left);
+        slots.push_back(c.right);
+      }
+    }
+    int levels = 1;
+    wide_[w].count = static_cast<int>(slots.size());
+    for (size_t i = 0; i < slots.size(); ++i) {
+      if (slots[i] < 0) {
+        wide_[w].child[i] = slots[i];
+        continue;
+      }
+      const int c = static_cast<int>(wide_.size());
+      wide_.emplace_back();
+      wide_[w].child[i] = c;
+      levels = std::max(levels, 1 + fromNode(c, slots[i]));
+    }
+    return levels;
+  }
+
+  // Fills wide node w with items [first, first + count), in nodes of them
+  // when there are more than one node holds.
+  int fromItems(int w, int first, int count) {
+    if (count <= kWideBvhArity) {
+      wide_[w].count = count;
+      for (int i = 0; i < count; ++i)
+        wide_[w].child[i] = -(first + i) - 1;
+      return 1;
+    }
+    const int per = (count + kWideBvhArity - 1) / kWideBvhArity;
+    int levels = 1, i = 0;
+    for (int k = first; k < first + count; k += per, ++i) {
+      const int c = static_cast<int>(wide_.size());
+      wide_.emplace_back();
+      wide_[w].child[i] = c;
+      levels = std::max(levels, 1 + fromItems(c, k, std::min(per, first + count - k)));
+    }
+    wide_[w].count = i;
+    return levels;
+  }
+
+private:
+  const std::vector<BvhNode> &bvh_;
+  const std::vector<Box> &boxes_;
+  std::vector<WideBvhNode> &wide_;
+};
+
+} // namespace
+
+std::vector<Box> wideBoxes(const std::vector<WideBvhNode> &wide, const std::vector<Box> &itemBoxes) {
+  std::vector<Box> out(wide.size());
+  for (size_t w = wide.size(); w-- > 0;) // children follow their parents
+    for (int i = 0; i < wide[w].count; ++i) {
+      const int c = wide[w].child[i];
+      out[w].include(c < 0 ? itemBoxes[-c - 1] : out[c]);
+    }
+  return out;
+}
+
+int collapseBvh(const std::vector<BvhNode> &bvh, const std::vector<Box> &nodeBoxes, const std::vector<Box> &itemBoxes,
+                std::vector<WideBvhNode> &wide) {
+  wide.clear();
+  if (bvh.empty())
+    return 0;
+  wide.reserve(bvh.size());
+  wide.emplace_back();
+  const int levels = Collapser(bvh, nodeBoxes, wide).fromNode(0, 0);
+  const std::vector<Box> boxes = wideBoxes(wide, itemBoxes);
+  for (size_t w = 0; w < wide.size(); ++w)
+    wide[w].box = boxes[w];
+  return levels;
+}
+
+namespace {
+
 using Frame = std::array<Vec3, 3>;
 
 Real dot3(const Vec3 &a, const Vec3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -300,11 +409,6 @@ Box frameBoxOf(const Scene &scene, const Node &child, const Frame &f) {
   return out;
 }
 
-Real area(const Box &b) {
-  const Real dx = b.hi[0] - b.lo[0], dy = b.hi[1] - b.lo[1], dz = b.hi[2] - b.lo[2];
-  return 2 * (dx * dy + dy * dz + dz * dx);
-}
-
 // Children a frame is looked for in (buildBvhs).
 constexpr int kFrameTries = 4;
 
@@ -319,6 +423,8 @@ void buildBvhs(Scene &scene, int minChildren) {
   for (Node &node : scene.nodes) {
     node.bvh.clear();
     node.bvhItems.clear();
+    node.wideBvh.clear();
+    node.wideBvhDepth = 0;
     node.bvhFrame.reset();
     if (node.kind != NodeKind::Union || static_cast<int>(node.children.size()) < minChildren)
       continue;
@@ -361,8 +467,14 @@ void buildBvhs(Scene &scene, int minChildren) {
     std::vector<int> order;
     buildBvh(framed ? frameBoxes : boxes, node.bvh, order);
     node.bvhItems.reserve(order.size());
-    for (int i : order)
+    std::vector<Box> itemBoxes, nodeBoxes;
+    for (int i : order) {
       node.bvhItems.push_back(node.children[i]);
+      itemBoxes.push_back(boxes[i]);
+    }
+    for (const BvhNode &b : node.bvh)
+      nodeBoxes.push_back(b.box); // the builder's: frame boxes when framed
+    node.wideBvhDepth = collapseBvh(node.bvh, nodeBoxes, itemBoxes, node.wideBvh);
     if (!framed)
       continue;
     auto f = std::make_shared<BvhFrame>();
@@ -385,6 +497,7 @@ void buildBvhs(Scene &scene, int minChildren) {
       }
       bn.box = world;
     }
+    f->wideBoxes = wideBoxes(node.wideBvh, f->itemBoxes);
     node.bvhFrame = std::move(f);
   }
 }

@@ -35,6 +35,18 @@ constexpr int kBvhMaxLeafItems = 4 * kBvhLeafItems;
 // the root, and `items`, the box indices in leaf order.
 void buildBvh(const std::vector<Box> &boxes, std::vector<BvhNode> &bvh, std::vector<int> &items);
 
+// The binary hierarchy `bvh` collapsed to wide nodes (WideBvhNode): a node
+// takes the place of its binary node and, while it has room, opens the child
+// of largest box area (by `nodeBoxes`, per binary node) into that child's
+// children; a binary leaf opens into its items when they all fit, and one
+// with more items than a wide node holds becomes a node of nodes of them.
+// Returns the wide hierarchy's number of levels. The boxes are set from
+// `itemBoxes` (by item, in leaf order).
+int collapseBvh(const std::vector<BvhNode> &bvh, const std::vector<Box> &nodeBoxes, const std::vector<Box> &itemBoxes,
+                std::vector<WideBvhNode> &wide);
+// The boxes of `wide`'s nodes over items boxed by `itemBoxes`.
+std::vector<Box> wideBoxes(const std::vector<WideBvhNode> &wide, const std::vector<Box> &itemBoxes);
+
 // Builds the BVH of every union node with at least `minChildren` children
 // whose boxes are all bounded (a half-space child would make every box
 // infinite); other nodes are left without one. Clears stale hierarchies.

@@ -128,6 +128,21 @@ std::string dump(const Scene &scene) {
         out += fmt::format(" left={} right={}\n", bn.left, bn.right);
       }
     }
+    // The wide hierarchy the backends walk: children that are wide nodes by
+    // index, union children as "node N".
+    for (size_t w = 0; w < n.wideBvh.size(); ++w) {
+      const WideBvhNode &wn = n.wideBvh[w];
+      out += fmt::format("  wide {} {}", w, box(wn.box));
+      if (n.bvhFramed())
+        out += fmt::format(" frame {}", box(n.bvhFrame->wideBoxes[w]));
+      out += " [";
+      for (int c = 0; c < wn.count; ++c) {
+        const int child = wn.child[c];
+        out += c ? ", " : "";
+        out += child < 0 ? fmt::format("node {}", n.bvhItems[-child - 1]) : fmt::format("{}", child);
+      }
+      out += "]\n";
+    }
   }
   out += fmt::format("root {}\n", scene.root);
   return out;

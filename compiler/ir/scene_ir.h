@@ -121,11 +121,23 @@ struct BvhNode {
   int first = 0, count = 0;
 };
 
+// The same hierarchy with up to kWideBvhArity children per node
+// (Node::wideBvh, collapsed from Node::bvh): what the interpreter and the
+// JIT's tables walk, testing a node's children's boxes side by side. A child
+// c >= 0 is the node wideBvh[c]; c < 0 is the item Node::bvhItems[-c - 1].
+constexpr int kWideBvhArity = 4;
+struct WideBvhNode {
+  Box box; // world space: the union of its children's boxes
+  int count = 0; // children used, in [1, kWideBvhArity]
+  std::array<int, kWideBvhArity> child{};
+};
+
 // The frame a union's BVH is built in (Node::bvhFrame): y = R x.
 struct BvhFrame {
   std::array<Vec3, 3> rows;   // R's rows, orthonormal
   std::vector<Box> nodeBoxes; // the BVH nodes' boxes in the frame (by Node::bvh)
   std::vector<Box> itemBoxes; // the children's boxes in the frame (by Node::bvhItems)
+  std::vector<Box> wideBoxes; // the wide nodes' boxes in the frame (by Node::wideBvh)
 };
 
 struct Node {
@@ -138,6 +150,9 @@ struct Node {
   // bvh[0]; empty when none) and the children in BVH-leaf order.
   std::vector<BvhNode> bvh;
   std::vector<int> bvhItems;
+  // The BVH collapsed to wide nodes (root at wideBvh[0]) and its levels.
+  std::vector<WideBvhNode> wideBvh;
+  int wideBvhDepth = 0;
   // A union whose children are boxes turned the same way (a rotated sponge)
   // has its BVH built in their frame, where their boxes are far tighter
   // than world boxes of turned bars; null for other unions.

@@ -569,7 +569,7 @@ private:
         return ConstantPointerNull::get(ptr);
       Constant *init = ConstantDataArray::get(C, ArrayRef<uint8_t>(static_cast<const uint8_t *>(p), n));
       auto *g = new GlobalVariable(M, init->getType(), true, GlobalValue::PrivateLinkage, init, base + what);
-      g->setAlignment(Align(16));
+      g->setAlignment(Align(64)); // a node's boxes in whole cache lines
       return g;
     };
     const bool spheres = t.kind == kernels::kTableSpheres;
@@ -580,6 +580,7 @@ private:
                 : bytes(t.polys.data(), items * sizeof(t.polys[0]), ".items"),
         bytes(t.parts.data(), t.parts.size() * sizeof(t.parts[0]), ".parts"),
         t.framed ? bytes(&t.frame, sizeof(t.frame), ".frame") : ConstantPointerNull::get(ptr),
+        bytes(t.box, sizeof(t.box), ".box"),
         cast<Constant>(int32(t.kind)),
         cast<Constant>(int32(static_cast<int>(t.nodes.size()))),
         cast<Constant>(int32(static_cast<int>(items))),
@@ -587,7 +588,7 @@ private:
         cast<Constant>(int32(t.firstPart)),
         cast<Constant>(int32(static_cast<int>(t.parts.size()))),
     };
-    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32});
+    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32});
     tableOf[i] = new GlobalVariable(M, ty, true, GlobalValue::PrivateLinkage, ConstantStruct::get(ty, fields), base);
     tableInfo[i] = {t.kind, t.firstPart, static_cast<int>(t.parts.size()), t.scratchBytes(),
                     kernels::tableFirstScratchBytes<R>(t.depth)};

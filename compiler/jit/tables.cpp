@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 namespace csgc::jit {
 
@@ -83,44 +82,44 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
       }
     }
   }
-  // Items in BVH leaf order, boxed as the interpreter boxes them.
+  // Items in BVH leaf order.
   for (size_t k = 0; k < n.bvhItems.size(); ++k) {
-    const ir::Node &child = scene.nodes[n.bvhItems[k]];
-    const ir::Leaf &leaf = scene.leaves[child.leaf];
-    T box[6];
-    outward(n.bvhFramed() ? n.bvhFrame->itemBoxes[k] : child.bounds, box);
+    const ir::Leaf &leaf = scene.leaves[scene.nodes[n.bvhItems[k]].leaf];
     const int32_t part = leaf.firstPart - t.firstPart;
     if (t.kind == kernels::kTableSpheres) {
       kernels::TableSphere<T> s{};
-      std::copy(box, box + 6, s.box);
       const kernels::TablePart<T> &p = t.parts[part];
       std::copy(p.a, p.a + 3, s.c);
       s.r = p.s;
       s.part = part;
       t.spheres.push_back(s);
     } else {
-      kernels::TablePoly<T> s{};
-      std::copy(box, box + 6, s.box);
-      s.part = part;
-      s.count = static_cast<int32_t>(leaf.parts.size());
-      t.polys.push_back(s);
+      t.polys.push_back({part, static_cast<int32_t>(leaf.parts.size())});
     }
   }
-  for (size_t j = 0; j < n.bvh.size(); ++j) {
-    const ir::BvhNode &b = n.bvh[j];
+  // The wide BVH, boxed as the interpreter boxes it.
+  static_assert(kernels::kTableArity == ir::kWideBvhArity);
+  auto nodeBox = [&](int w) -> const ir::Box & { return n.bvhFramed() ? n.bvhFrame->wideBoxes[w] : n.wideBvh[w].box; };
+  auto itemBox = [&](int k) -> const ir::Box & {
+    return n.bvhFramed() ? n.bvhFrame->itemBoxes[k] : scene.nodes[n.bvhItems[k]].bounds;
+  };
+  for (const ir::WideBvhNode &w : n.wideBvh) {
     kernels::TableNode<T> q{};
-    outward(n.bvhFramed() ? n.bvhFrame->nodeBoxes[j] : b.box, q.box);
-    q.left = b.left;
-    q.right = b.right;
-    q.first = b.first;
-    q.count = b.count;
+    q.count = w.count;
+    for (int c = 0; c < kernels::kTableArity; ++c) {
+      T box[6] = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY}; // unused: empty
+      if (c < w.count)
+        outward(w.child[c] < 0 ? itemBox(-w.child[c] - 1) : nodeBox(w.child[c]), box);
+      for (int k = 0; k < 3; ++k) {
+        q.boxes.lo[k][c] = box[k];
+        q.boxes.hi[k][c] = box[3 + k];
+      }
+      q.child[c] = c < w.count ? w.child[c] : 0;
+    }
     t.nodes.push_back(q);
   }
-  std::function<int(int)> depth = [&](int b) {
-    const ir::BvhNode &q = n.bvh[b];
-    return q.count > 0 ? 1 : 1 + std::max(depth(q.left), depth(q.right));
-  };
-  t.depth = depth(0);
+  outward(nodeBox(0), t.box);
+  t.depth = n.wideBvhDepth;
   if (n.bvhFramed()) { // as the interpreter's FrameT
     t.framed = true;
     ir::Real h1 = 0;

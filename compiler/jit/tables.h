@@ -35,10 +35,11 @@ template <class T> struct TableData {
   int32_t kind = kernels::kTableSpheres;
   std::vector<kernels::TableNode<T>> nodes;
   std::vector<kernels::TableSphere<T>> spheres; // kind kTableSpheres
-  std::vector<kernels::TablePoly<T>> polys;     // kind kTablePolys
+  std::vector<kernels::TablePoly> polys;        // kind kTablePolys
   std::vector<kernels::TablePart<T>> parts;
   bool framed = false;
   kernels::TableFrame<T> frame{};
+  T box[6]; // the BVH root's box
   int32_t depth = 0, firstPart = 0;
   size_t scratchBytes() const {
     return kernels::tableScratchBytes<T>(int32_t(nodes.size()), int32_t(spheres.size() + polys.size()), depth);

@@ -9,6 +9,8 @@
 #include "runtime/kernels/kernels.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -172,6 +174,98 @@ template <class T> struct LineBoxes {
     return detail::widenSlabs(tNear, tFar);
   }
 };
+
+// The boxes of a wide BVH node's children side by side (structure of
+// arrays), so that one line is tested against all of them at once:
+// child j's box is lo[k][j], hi[k][j] per axis k.
+template <class T, int W> struct WideBoxes {
+  T lo[3][W], hi[3][W];
+};
+
+// LineBoxes::interval of `line` for each box of b: the bit j of the result
+// is set when the line meets box j (j < count) within the window
+// [wlo, whi] (tFar >= wlo, tNear <= whi), with tNear[j], tFar[j] its
+// interval; exactly interval(box j) for each j, in a form compilers
+// vectorize.
+template <class T, int W, class Boxes>
+[[gnu::always_inline]] inline unsigned wideIntervals(const Boxes &line, const WideBoxes<T, W> &b, int count, T wlo,
+                                                     T whi, T tNear[W], T tFar[W]) {
+  unsigned mask = 0;
+  const T inf = std::numeric_limits<T>::infinity();
+  if (line.general) {
+    for (int j = 0; j < W; ++j) {
+      tNear[j] = inf;
+      tFar[j] = -inf;
+      const T box[6] = {b.lo[0][j], b.lo[1][j], b.lo[2][j], b.hi[0][j], b.hi[1][j], b.hi[2][j]};
+      const bool hit = j < count && line.interval(box, tNear[j], tFar[j]);
+      mask |= unsigned(hit && tFar[j] >= wlo && tNear[j] <= whi) << j;
+    }
+    return mask;
+  }
+  // W lanes in one vector (GCC's and clang's vector extension): the same
+  // operations lane by lane, so the same values as interval().
+  typedef T V __attribute__((vector_size(W * sizeof(T))));
+  V tn = V{} - inf, tf = V{} + inf;
+  for (int k = 0; k < 3; ++k) {
+    V lo, hi;
+    std::memcpy(&lo, b.lo[k], sizeof lo);
+    std::memcpy(&hi, b.hi[k], sizeof hi);
+    const bool pos = line.nearPlane[k] < 3;
+    V nearSide = pos ? lo : hi, farSide = pos ? hi : lo;
+    if (line.padded) { // the near side moved out by pad (down when it is lo)
+      const T padNear = pos ? -line.pad[k] : line.pad[k];
+      nearSide = nearSide + padNear;
+      farSide = farSide - padNear;
+    }
+    const V t0 = (nearSide - line.o[k]) * line.inv[k], t1 = (farSide - line.o[k]) * line.inv[k];
+    tn = tn > t0 ? tn : t0; // detail::maxOf
+    tf = tf < t1 ? tf : t1; // detail::minOf
+  }
+  // detail::widenSlabs, lane by lane (|x| as maxOf(x, -x): no NaN here):
+  // the ends moved out by slack m where m is finite, by +0 where it is not
+  // (which can change only the sign of a zero end, never a comparison).
+  using Int = std::conditional_t<sizeof(T) == 4, int32_t, int64_t>;
+  typedef Int I __attribute__((vector_size(W * sizeof(T))));
+  const T u = std::numeric_limits<T>::epsilon() / 2;
+  const T slack = 2 * (3 * u / (1 - 3 * u));
+  const V an = tn > -tn ? tn : -tn, af = tf > -tf ? tf : -tf;
+  const V m = an > af ? an : af;
+  const V w = V(I(slack * m) & I(m < inf));
+  tn = tn - w;
+  tf = tf + w;
+  // Lanes past count hold the empty box (lo = +inf, hi = -inf): tn = +inf
+  // and tf = -inf there, a miss.
+  const I hit = (tn <= tf) & (tf >= wlo) & (tn <= whi);
+  std::memcpy(tNear, &tn, sizeof tn);
+  std::memcpy(tFar, &tf, sizeof tf);
+  I bit;
+  for (int j = 0; j < W; ++j)
+    bit[j] = Int(1) << j;
+  const I bits = hit & bit;
+  for (int j = 0; j < W; ++j)
+    mask |= unsigned(bits[j]);
+  return mask;
+}
+
+// A wide node's step: the children in `mask` (met at tNear) pushed as
+// entries {child, tNear}, farthest first, so that the nearest is popped
+// next.
+template <class Entry, class T, int W>
+[[gnu::always_inline]] inline void pushNearestLast(Entry *stack, int32_t &top, const int32_t child[W],
+                                                   unsigned mask, const T tNear[W]) {
+  const int32_t base = top;
+  for (int j = 0; j < W; ++j) {
+    if (!(mask >> j & 1))
+      continue;
+    // Insertion into stack[base, top), kept in decreasing tNear.
+    int32_t at = top++;
+    while (at > base && stack[at - 1].tNear < tNear[j]) {
+      stack[at] = stack[at - 1];
+      --at;
+    }
+    stack[at] = {child[j], tNear[j]};
+  }
+}
 
 // A BVH walk's step at an inner node: of the children the line meets (hit0,
 // hit1 at tNear n0, n1), push the farther first so that the nearer is

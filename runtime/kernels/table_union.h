@@ -29,26 +29,26 @@
 
 namespace csgc::kernels {
 
-// One BVH node: box lo, hi (rounded outward); an inner node has children
-// left, right (indices in the node table); a leaf (count > 0) holds items
-// [first, first + count).
+// One node of the union's wide BVH (ir::WideBvhNode): its children's boxes
+// side by side (rounded outward; empty past count) and the children, a node
+// (>= 0, in the node table) or an item (< 0: -child - 1, in the item table).
+constexpr int kTableArity = 4;
 template <class T> struct TableNode {
-  T box[6];
-  int32_t left, right, first, count;
+  WideBoxes<T, kTableArity> boxes;
+  int32_t child[kTableArity];
+  int32_t count, pad[3];
 };
 
-// A union child that is one sphere: its box, centre and radius, and the
-// sphere's part index relative to TableUnion::firstPart.
+// A union child that is one sphere: its centre and radius, and the sphere's
+// part index relative to TableUnion::firstPart.
 template <class T> struct TableSphere {
-  T box[6];
   T c[3], r;
-  int32_t part, pad;
+  int32_t part;
 };
 
-// A union child made of half-spaces {x : a.x <= s}: its box and its parts
+// A union child made of half-spaces {x : a.x <= s}: its parts
 // [part, part + count) in the part table (relative to firstPart).
-template <class T> struct TablePoly {
-  T box[6];
+struct TablePoly {
   int32_t part, count;
 };
 
@@ -72,9 +72,10 @@ enum TableKind : int32_t { kTableSpheres = 0, kTablePolys = 1 };
 
 template <class T> struct TableUnion {
   const TableNode<T> *nodes;
-  const void *items; // TableSphere<T> or TablePoly<T>, by BVH leaf
+  const void *items; // TableSphere<T> or TablePoly, by BVH leaf
   const TablePart<T> *parts;
   const TableFrame<T> *frame; // null: the boxes are world boxes
+  const T *box;               // the BVH root's box: lo, then hi
   int32_t kind, nodeCount, itemCount, depth;
   int32_t firstPart, partCount;
 };
@@ -84,12 +85,16 @@ template <class T> struct TableEntry {
   T tNear;
 };
 
+// The traversal stack of a wide BVH of `depth` levels: arity - 1 entries per
+// level, plus the root's and one taken back from those put aside.
+constexpr size_t tableStackEntries(int32_t depth) { return size_t(kTableArity - 1) * size_t(depth) + 2; }
+
 // Scratch for tableUnion(): two span lists of itemCount spans, the traversal
-// stack (depth + 2 entries) and the list of entries put aside (every node and
-// item at most once).
+// stack and the list of entries put aside (every node and item at most
+// once).
 template <class T> constexpr size_t tableScratchBytes(int32_t nodeCount, int32_t itemCount, int32_t depth) {
   return 2 * sizeof(Span<T>) * size_t(itemCount > 0 ? itemCount : 1) +
-         sizeof(TableEntry<T>) * (size_t(depth) + 2 + size_t(nodeCount) + size_t(itemCount));
+         sizeof(TableEntry<T>) * (tableStackEntries(depth) + size_t(nodeCount) + size_t(itemCount));
 }
 
 namespace detail {
@@ -97,7 +102,7 @@ namespace detail {
 // The span of a child made of half-spaces, as the interpreter's leafSpan
 // forms it; false when the line misses it.
 template <class T>
-[[gnu::always_inline]] inline bool polySpan(const TableUnion<T> &u, const TablePoly<T> &item, const T o[3], const T d[3], T extent,
+[[gnu::always_inline]] inline bool polySpan(const TableUnion<T> &u, const TablePoly &item, const T o[3], const T d[3], T extent,
                      Span<T> &s) {
   convexBegin(s);
   for (int32_t i = 0; i < item.count; ++i) {
@@ -174,8 +179,8 @@ template <class T> struct TableBuffers {
 // The walk over a union's tables: the hit children's spans merged into
 // b.acc (firstOnly, pruned by the first crossing at or after tmin) or
 // gathered there unmerged, accN of them; children wholly outside
-// [wlo, whi] are skipped. stack: room for depth + 2 entries. False when b
-// could not grow.
+// [wlo, whi] are skipped. stack: room for tableStackEntries(depth). False
+// when b could not grow.
 template <class T, int32_t Kind>
 bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool firstOnly, T wlo, T whi, T extent,
                TableEntry<T> *stack, TableBuffers<T> &b, int32_t &accN) {
@@ -199,11 +204,6 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
   if (u.frame)
     boxes.widen(pad);
 
-  const bool windowed = wlo > -inf || whi < inf;
-  auto meets = [&](const T box[6], T &tNear) CSGC_INLINE {
-    T tFar;
-    return boxes.interval(box, tNear, tFar) && tFar >= wlo && tNear <= whi;
-  };
   auto pruned = [&](T tNear) CSGC_INLINE {
     if (!(best < inf) || !(tNear > best))
       return false;
@@ -214,13 +214,7 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
     if constexpr (Kind == kTableSpheres)
       return detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o, d, extent, s);
     else
-      return detail::polySpan(u, static_cast<const TablePoly<T> *>(u.items)[k], o, d, extent, s);
-  };
-  auto itemBox = [&](int32_t k) CSGC_INLINE -> const T * {
-    if constexpr (Kind == kTableSpheres)
-      return static_cast<const TableSphere<T> *>(u.items)[k].box;
-    else
-      return static_cast<const TablePoly<T> *>(u.items)[k].box;
+      return detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o, d, extent, s);
   };
   auto putAside = [&](Entry e) CSGC_INLINE {
     if (asideN == b.asideCap && !b.grow(u, accN, asideN))
@@ -246,9 +240,11 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
     return true;
   };
 
-  T tNear;
-  if (u.nodeCount > 0 && meets(u.nodes[0].box, tNear))
-    stack[top++] = {0, tNear};
+  {
+    T tNear, tFar;
+    if (u.nodeCount > 0 && boxes.interval(u.box, tNear, tFar) && tFar >= wlo && tNear <= whi)
+      stack[top++] = {0, tNear};
+  }
   for (;;) {
     if (top == 0) {
       // The nearest entry put aside that is no longer past the crossing.
@@ -262,38 +258,22 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
       b.aside[pick] = b.aside[--asideN];
     }
     const Entry e = stack[--top];
-    if (firstOnly && pruned(e.tNear)) {
+    if (firstOnly && pruned(e.tNear)) { // a node or an item past the crossing
       if (!putAside(e))
         return false;
       continue;
     }
-    if (e.node < 0) {
+    if (e.node < 0) { // an item whose box the line meets
       if (!visitItem(-e.node - 1))
         return false;
       continue;
     }
-    const TableNode<T> &bn = u.nodes[e.node];
-    if (bn.count == 0) {
-      T n0, n1;
-      const bool h0 = meets(u.nodes[bn.left].box, n0);
-      const bool h1 = meets(u.nodes[bn.right].box, n1);
-      pushNearerLast(stack, top, bn.left, h0, n0, bn.right, h1, n1);
-      continue;
-    }
-    for (int32_t k = bn.first; k < bn.first + bn.count; ++k) {
-      if (firstOnly || windowed) { // the item's own box: missed, or put aside past the crossing
-        T n;
-        if (!meets(itemBox(k), n))
-          continue;
-        if (firstOnly && pruned(n)) {
-          if (!putAside({-k - 1, n}))
-            return false;
-          continue;
-        }
-      }
-      if (!visitItem(k))
-        return false;
-    }
+    // The children whose boxes the line meets in the window, nearest popped
+    // first.
+    const TableNode<T> &n = u.nodes[e.node];
+    T tn[kTableArity], tf[kTableArity];
+    const unsigned mask = wideIntervals<T, kTableArity>(boxes, n.boxes, n.count, wlo, whi, tn, tf);
+    pushNearestLast<Entry, T, kTableArity>(stack, top, n.child, mask, tn);
   }
   return true;
 }
@@ -310,7 +290,7 @@ int32_t tableUnion(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, b
   const int32_t spans = u.itemCount > 0 ? u.itemCount : 1;
   Span<T> *acc = static_cast<Span<T> *>(scratch);
   TableEntry<T> *stack = reinterpret_cast<TableEntry<T> *>(acc + 2 * spans);
-  TableBuffers<T> b(acc, acc + spans, spans, stack + u.depth + 2, u.nodeCount + u.itemCount);
+  TableBuffers<T> b(acc, acc + spans, spans, stack + tableStackEntries(u.depth), u.nodeCount + u.itemCount);
   int32_t n = 0;
   tableWalk<T, Kind>(u, o, d, tmin, firstOnly, wlo, whi, extent, stack, b, n); // b never needs to grow
   if (firstOnly) {
@@ -332,7 +312,7 @@ int32_t tableUnion(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, b
 // NaN (tag -1) only when that memory cannot be had.
 constexpr int32_t kTableFirstSpans = 64, kTableFirstAside = 128;
 template <class T> constexpr size_t tableFirstScratchBytes(int32_t depth) {
-  return 2 * sizeof(Span<T>) * kTableFirstSpans + sizeof(TableEntry<T>) * (size_t(depth) + 2 + kTableFirstAside);
+  return 2 * sizeof(Span<T>) * kTableFirstSpans + sizeof(TableEntry<T>) * (tableStackEntries(depth) + kTableFirstAside);
 }
 
 template <class T, int32_t Kind>
@@ -340,7 +320,8 @@ T tableFirst(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, T exten
              int32_t *entering, void *scratch) {
   Span<T> *acc = static_cast<Span<T> *>(scratch);
   TableEntry<T> *stack = reinterpret_cast<TableEntry<T> *>(acc + 2 * kTableFirstSpans);
-  TableBuffers<T> b(acc, acc + kTableFirstSpans, kTableFirstSpans, stack + u.depth + 2, kTableFirstAside);
+  TableBuffers<T> b(acc, acc + kTableFirstSpans, kTableFirstSpans, stack + tableStackEntries(u.depth),
+                    kTableFirstAside);
   const T wlo = tmin - 2 * tolerance(tmin, extent);
   int32_t n = 0;
   *tag = -1;

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <functional>
 #include <random>
 
 using namespace csgc;
@@ -26,11 +27,30 @@ Box randomBox(std::mt19937 &rng) {
   return b;
 }
 
+std::vector<Box> randomBoxes(std::mt19937 &rng, int n) {
+  std::vector<Box> boxes;
+  for (int i = 0; i < n; ++i)
+    boxes.push_back(randomBox(rng));
+  return boxes;
+}
+
 bool contains(const Box &outer, const Box &inner) {
   for (int k = 0; k < 3; ++k)
     if (inner.lo[k] < outer.lo[k] || inner.hi[k] > outer.hi[k])
       return false;
   return true;
+}
+
+// 60 boxes that all fill nearly the same cube: no split lowers their SAH cost.
+std::vector<Box> nearlyCoincident() {
+  std::mt19937 jitter(11);
+  std::uniform_real_distribution<double> small(0, 0.01);
+  std::vector<Box> boxes;
+  for (int i = 0; i < 60; ++i) {
+    const Real dx = small(jitter), dy = small(jitter), dz = small(jitter);
+    boxes.push_back(Box{{dx, dy, dz}, {1 + dx, 1 + dy, 1 + dz}});
+  }
+  return boxes;
 }
 
 // Every item once, leaves small, and every box holding what is below it.
@@ -105,9 +125,7 @@ ir::Scene randomUnion(unsigned seed, bool withBvh) {
 TEST_CASE("bvh: binned SAH builder invariants", "[bvh]") {
   std::mt19937 rng(7);
   for (int n : {1, 2, 5, 200, 1000}) {
-    std::vector<Box> boxes;
-    for (int i = 0; i < n; ++i)
-      boxes.push_back(randomBox(rng));
+    const std::vector<Box> boxes = randomBoxes(rng, n);
     std::vector<ir::BvhNode> bvh;
     std::vector<int> items;
     ir::buildBvh(boxes, bvh, items);
@@ -124,19 +142,91 @@ TEST_CASE("bvh: binned SAH builder invariants", "[bvh]") {
   checkBvh(same, bvh, items);
   // Boxes that all fill nearly the same cube: no split lowers the SAH cost,
   // so leaves grow past kBvhLeafItems, and are still split past the bound.
-  std::mt19937 jitter(11);
-  std::uniform_real_distribution<double> small(0, 0.01);
-  std::vector<Box> overlapping;
-  for (int i = 0; i < 60; ++i) {
-    const Real dx = small(jitter), dy = small(jitter), dz = small(jitter);
-    overlapping.push_back(Box{{dx, dy, dz}, {1 + dx, 1 + dy, 1 + dz}});
-  }
+  const std::vector<Box> overlapping = nearlyCoincident();
   ir::buildBvh(overlapping, bvh, items);
   checkBvh(overlapping, bvh, items);
   int largest = 0;
   for (const ir::BvhNode &n : bvh)
     largest = std::max(largest, n.count);
   CHECK(largest > ir::kBvhLeafItems);
+}
+
+// The wide hierarchy: every item once, every node of 1..arity children with
+// the box of exactly what is below it, and the levels counted right.
+void checkWide(const std::vector<Box> &boxes, const std::vector<ir::BvhNode> &bvh, const std::vector<int> &items) {
+  std::vector<Box> itemBoxes;
+  for (int i : items)
+    itemBoxes.push_back(boxes[i]);
+  std::vector<Box> nodeBoxes;
+  for (const ir::BvhNode &n : bvh)
+    nodeBoxes.push_back(n.box);
+  std::vector<ir::WideBvhNode> wide;
+  const int levels = ir::collapseBvh(bvh, nodeBoxes, itemBoxes, wide);
+  REQUIRE(!wide.empty());
+  std::vector<int> seen(items.size(), 0), reached(wide.size(), 0);
+  int deepest = 0;
+  std::vector<std::pair<int, int>> stack{{0, 1}};
+  while (!stack.empty()) {
+    auto [w, level] = stack.back();
+    stack.pop_back();
+    ++reached.at(w);
+    deepest = std::max(deepest, level);
+    const ir::WideBvhNode &n = wide[w];
+    REQUIRE(n.count >= 1);
+    REQUIRE(n.count <= ir::kWideBvhArity);
+    Box exact;
+    for (int c = 0; c < n.count; ++c) {
+      const int child = n.child[c];
+      if (child < 0) {
+        ++seen.at(-child - 1);
+        exact.include(itemBoxes[-child - 1]);
+      } else {
+        CHECK(child > w); // children follow their parents
+        exact.include(wide.at(child).box);
+        stack.push_back({child, level + 1});
+      }
+    }
+    CHECK(exact.lo == n.box.lo);
+    CHECK(exact.hi == n.box.hi);
+  }
+  CHECK(levels == deepest);
+  for (int r : reached)
+    CHECK(r == 1);
+  for (int s : seen)
+    CHECK(s == 1);
+}
+
+TEST_CASE("bvh: the wide hierarchy holds every item once, boxed exactly", "[bvh]") {
+  std::mt19937 rng(5);
+  for (int n : {1, 3, 4, 5, 17, 200, 1000}) {
+    INFO(n << " boxes");
+    const std::vector<Box> boxes = randomBoxes(rng, n);
+    std::vector<ir::BvhNode> bvh;
+    std::vector<int> items;
+    ir::buildBvh(boxes, bvh, items);
+    checkWide(boxes, bvh, items);
+  }
+  // Leaves of more items than a wide node holds (nearly coincident boxes).
+  const std::vector<Box> overlapping = nearlyCoincident();
+  std::vector<ir::BvhNode> bvh;
+  std::vector<int> items;
+  ir::buildBvh(overlapping, bvh, items);
+  checkWide(overlapping, bvh, items);
+  // 1000 small random boxes: the wide tree has fewer nodes than the binary
+  // one and is about half as deep.
+  const std::vector<Box> many = randomBoxes(rng, 1000);
+  ir::buildBvh(many, bvh, items);
+  std::vector<Box> itemBoxes, nodeBoxes;
+  for (int i : items)
+    itemBoxes.push_back(many[i]);
+  for (const ir::BvhNode &n : bvh)
+    nodeBoxes.push_back(n.box);
+  std::vector<ir::WideBvhNode> wide;
+  std::function<int(int)> depth = [&](int b) {
+    return bvh[b].count > 0 ? 1 : 1 + std::max(depth(bvh[b].left), depth(bvh[b].right));
+  };
+  CHECK(ir::collapseBvh(bvh, nodeBoxes, itemBoxes, wide) <= (depth(0) + 2) / 2 + 1);
+  CHECK(wide.size() < bvh.size());
 }
 
 TEST_CASE("bvh: built for large bounded unions only", "[bvh]") {
@@ -148,6 +238,8 @@ TEST_CASE("bvh: built for large bounded unions only", "[bvh]") {
     withBvh += !n.bvh.empty();
   CHECK(withBvh == 2); // the root and the nested union of 12
   CHECK(ir::dump(s).find("  bvh 0 ") != std::string::npos);
+  CHECK(ir::dump(s).find("  wide 0 ") != std::string::npos);
+  CHECK(s.nodes[s.root].wideBvhDepth > 0);
 
   SceneBuilder b;
   std::vector<int> kids;

@@ -239,19 +239,13 @@ TEMPLATE_TEST_CASE("kernels: line against box", "[kernels]", float, double, long
   CHECK(f1 >= T(2));
 }
 
-TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox's answers bit for bit", "[kernels]", float,
-                   double, long double) {
-  using T = TestType;
-  const T inf = std::numeric_limits<T>::infinity();
+// f(o, d, inv) over lines with directions of zero (both signs), subnormal
+// and ordinary components, from origins inside, outside and on the planes of
+// the box tests' boxes.
+template <class T, class F> void forEachLine(F f) {
   const T tiny = std::numeric_limits<T>::denorm_min();
-  // Directions with zero (both signs), subnormal and ordinary components;
-  // origins inside, outside and on the planes of the boxes; boxes finite,
-  // half-infinite and flat.
   const T comps[] = {T(0), -T(0), tiny, -tiny, T(1), T(-1), T(0.37), T(-2.5)};
   const T origins[] = {T(0), T(1), T(-1), T(0.5), T(3)};
-  const T boxes[][6] = {{0, 0, 0, 1, 1, 1},       {-1, -1, -1, 1, 1, 1}, {0.5, 0, -inf, 0.5, 2, inf},
-                        {-inf, -inf, 0, inf, inf, 1}, {1, 1, 1, 3, 3, 3}};
-  int checked = 0, differing = 0;
   for (T dx : comps)
     for (T dy : comps)
       for (T dz : comps) {
@@ -262,34 +256,94 @@ TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox
         for (T ox : origins)
           for (T oy : origins) {
             const T o[3] = {ox, oy, T(0.5)};
-            const LineBoxes<T> lines(o, d, inv);
-            // Widened boxes (a BVH in a frame): as the box widened by hand.
-            LineBoxes<T> wide(o, d, inv);
-            const T pad[3] = {T(0.25), T(0), T(1e-3)};
-            wide.widen(pad);
-            for (const auto &b : boxes) {
-              T wb[6];
-              for (int k = 0; k < 3; ++k) {
-                wb[k] = b[k] - pad[k];
-                wb[3 + k] = b[3 + k] + pad[k];
-              }
-              // line's answers for b against the plain functions' for bb.
-              auto check = [&](const LineBoxes<T> &line, const T *bb) {
-                T n0 = 0, f0 = 0, n1 = 0, f1 = 0;
-                bool a = lineBoxInterval(o, d, bb, bb + 3, n0, f0, inv);
-                bool c = line.interval(b, n1, f1);
-                ++checked;
-                if (lineMissesBox(o, d, bb, bb + 3, inv) != line.misses(b))
-                  ++differing;
-                if (a != c || (a && (!(n0 == n1 || (n0 != n0 && n1 != n1)) || !(f0 == f1 || (f0 != f0 && f1 != f1)))))
-                  ++differing;
-              };
-              check(lines, b);
-              check(wide, wb);
-            }
+            f(o, d, inv);
           }
       }
+}
+
+TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox's answers bit for bit", "[kernels]", float,
+                   double, long double) {
+  using T = TestType;
+  const T inf = std::numeric_limits<T>::infinity();
+  // Boxes finite, half-infinite and flat.
+  const T boxes[][6] = {{0, 0, 0, 1, 1, 1},       {-1, -1, -1, 1, 1, 1}, {0.5, 0, -inf, 0.5, 2, inf},
+                        {-inf, -inf, 0, inf, inf, 1}, {1, 1, 1, 3, 3, 3}};
+  int checked = 0, differing = 0;
+  forEachLine<T>([&](const T o[3], const T d[3], const T inv[3]) {
+    const LineBoxes<T> lines(o, d, inv);
+    // Widened boxes (a BVH in a frame): as the box widened by hand.
+    LineBoxes<T> wide(o, d, inv);
+    const T pad[3] = {T(0.25), T(0), T(1e-3)};
+    wide.widen(pad);
+    for (const auto &b : boxes) {
+      T wb[6];
+      for (int k = 0; k < 3; ++k) {
+        wb[k] = b[k] - pad[k];
+        wb[3 + k] = b[3 + k] + pad[k];
+      }
+      // line's answers for b against the plain functions' for bb.
+      auto check = [&](const LineBoxes<T> &line, const T *bb) {
+        T n0 = 0, f0 = 0, n1 = 0, f1 = 0;
+        bool a = lineBoxInterval(o, d, bb, bb + 3, n0, f0, inv);
+        bool c = line.interval(b, n1, f1);
+        ++checked;
+        if (lineMissesBox(o, d, bb, bb + 3, inv) != line.misses(b))
+          ++differing;
+        if (a != c || (a && (!(n0 == n1 || (n0 != n0 && n1 != n1)) || !(f0 == f1 || (f0 != f0 && f1 != f1)))))
+          ++differing;
+      };
+      check(lines, b);
+      check(wide, wb);
+    }
+  });
   CHECK(checked > 10000);
+  CHECK(differing == 0);
+}
+
+TEMPLATE_TEST_CASE("kernels: a wide node's box tests give LineBoxes::interval's answers box by box", "[kernels]", float,
+                   double) {
+  using T = TestType;
+  constexpr int W = 4;
+  const T inf = std::numeric_limits<T>::infinity();
+  const T boxes[][6] = {{0, 0, 0, 1, 1, 1},       {-1, -1, -1, 1, 1, 1}, {0.5, 0, -inf, 0.5, 2, inf},
+                        {-inf, -inf, 0, inf, inf, 1}, {1, 1, 1, 3, 3, 3}, {-3, 0.25, 0.5, -2, 0.75, 0.625}};
+  const T windows[][2] = {{-inf, inf}, {T(0.2), T(1.5)}, {T(-2), T(-0.5)}};
+  const int nb = int(std::size(boxes));
+  int checked = 0, differing = 0, hits = 0;
+  forEachLine<T>([&](const T o[3], const T d[3], const T inv[3]) {
+    for (bool padded : {false, true}) {
+      LineBoxes<T> line(o, d, inv);
+      const T pad[3] = {T(0.25), T(0), T(1e-3)};
+      if (padded)
+        line.widen(pad);
+      // Boxes first .. first + count - 1 in lanes 0 .. count - 1,
+      // the rest empty.
+      for (int first = 0; first < nb; ++first)
+        for (int count = 1; count <= W; ++count) {
+          WideBoxes<T, W> wb;
+          for (int j = 0; j < W; ++j)
+            for (int k = 0; k < 3; ++k) {
+              wb.lo[k][j] = j < count ? boxes[(first + j) % nb][k] : inf;
+              wb.hi[k][j] = j < count ? boxes[(first + j) % nb][3 + k] : -inf;
+            }
+          for (const auto &win : windows) {
+            T tn[W], tf[W];
+            const unsigned mask = wideIntervals<T, W>(line, wb, count, win[0], win[1], tn, tf);
+            for (int j = 0; j < W; ++j) {
+              ++checked;
+              T n = 0, f = 0;
+              const bool meets = j < count && line.interval(boxes[(first + j) % nb], n, f) &&
+                                 f >= win[0] && n <= win[1];
+              hits += meets;
+              if (meets != bool(mask >> j & 1) || (meets && (!(n == tn[j]) || !(f == tf[j]))))
+                ++differing;
+            }
+          }
+        }
+    }
+  });
+  CHECK(checked > 100000);
+  CHECK(hits > checked / 10);
   CHECK(differing == 0);
 }
 

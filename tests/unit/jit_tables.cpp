@@ -27,7 +27,7 @@ TEMPLATE_TEST_CASE("kernels: a table walk whose buffers grow gives the spans of 
   ir::buildBvhs(scene);
   REQUIRE(jit::tableKind(scene, scene.root) == kernels::kTableSpheres);
   const jit::TableData<T> data = jit::buildTable<T>(scene, scene.root);
-  const kernels::TableUnion<T> u{data.nodes.data(), data.spheres.data(), data.parts.data(), nullptr,
+  const kernels::TableUnion<T> u{data.nodes.data(), data.spheres.data(), data.parts.data(), nullptr, data.box,
                                  data.kind, int32_t(data.nodes.size()), int32_t(data.spheres.size()),
                                  data.depth, data.firstPart, int32_t(data.parts.size())};
   const T extent = static_cast<T>(scene.extent);
@@ -41,7 +41,7 @@ TEMPLATE_TEST_CASE("kernels: a table walk whose buffers grow gives the spans of 
         const int32_t n = kernels::tableUnion<T, kernels::kTableSpheres>(u, o, d, tmin, firstOnly, -INFINITY,
                                                                          INFINITY, extent, out.data(), full.data());
         // The same walk from buffers of one span and one entry, grown on the heap.
-        std::vector<kernels::TableEntry<T>> stack(data.depth + 2);
+        std::vector<kernels::TableEntry<T>> stack(kernels::tableStackEntries(data.depth));
         kernels::Span<T> a[1], t[1];
         kernels::TableEntry<T> e[1];
         kernels::TableBuffers<T> small(a, t, 1, e, 1);
