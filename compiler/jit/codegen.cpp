@@ -163,8 +163,10 @@ private:
   std::vector<GlobalVariable *> tableOf;
   bool packetTables = false; // some table union has kPacketTableMinItems children or more
   // A table union below the root: phi and hit evaluate in windows
-  // (kernels::windowedFirst) of the root's box.
+  // (kernels::windowedFirst) of the span of the root's spine leaf, or of the
+  // root's box where there is none (the interpreter's firstCrossing).
   GlobalVariable *rootBox = nullptr;
+  int spineLeaf = -1;
   struct TableInfo {
     int kind = 0, firstPart = 0, partCount = 0;
     uint64_t scratchBytes = 0, firstScratchBytes = 0; // tableUnion's, tableFirst's
@@ -559,6 +561,31 @@ private:
       else
         emitTable(buildTable<double>(S, static_cast<int>(i)), i);
     }
+    if (rootBox)
+      spineLeaf = spineLeafOf(S);
+  }
+
+  // The leaf reached from the root through first children of differences
+  // and intersections, whose span holds every crossing of the root; -1 when
+  // there is none, the root is that leaf, or some node has two parents (as
+  // the interpreter decides it).
+  static int spineLeafOf(const ir::Scene &s) {
+    std::vector<char> hasParent(s.nodes.size(), 0);
+    for (const ir::Node &n : s.nodes)
+      for (int c : n.children) {
+        if (hasParent[c])
+          return -1;
+        hasParent[c] = 1;
+      }
+    for (int j = s.root; j >= 0;) {
+      const ir::Node &n = s.nodes[j];
+      if (n.kind == ir::NodeKind::Leaf)
+        return j == s.root ? -1 : n.leaf;
+      if ((n.kind != ir::NodeKind::Difference && n.kind != ir::NodeKind::Intersection) || n.children.empty())
+        return -1;
+      j = n.children[0];
+    }
+    return -1;
   }
 
   // The tables as private constants and the kernels::TableUnion over them.
@@ -1153,8 +1180,31 @@ private:
       return B.CreateCall(walk, {tableOf[S.root], o, d, tmin, extent(), tag, entering, scratch});
     }
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
-    if (rootBox)
-      return B.CreateCall(k.windowedFirst, {eval, o, d, spans, tmin, extent(), rootBox, tag, entering});
+    if (rootBox && spineLeaf < 0)
+      return B.CreateCall(k.windowedFirst,
+                          {eval, o, d, spans, tmin, extent(), rootBox, ConstantPointerNull::get(ptr), tag, entering});
+    if (rootBox) { // the spine leaf's span first: a line that misses it misses the scene
+      scratchT0 = stackArray(T, 1, "t0");
+      scratchT1 = stackArray(T, 1, "t1");
+      Value *hull = stackArray(spanTy, 1, "spine");
+      Value *met = leafSpan(S.leaves[spineLeaf], o, d, hull);
+      BasicBlock *inside = BasicBlock::Create(C, "spine.met", F), *missed = BasicBlock::Create(C, "spine.missed", F);
+      BasicBlock *join = BasicBlock::Create(C, "spine.join", F);
+      B.CreateCondBr(B.CreateICmpNE(met, int32(0)), inside, missed);
+      B.SetInsertPoint(missed);
+      B.CreateStore(int32(-1), tag);
+      B.CreateStore(int32(0), entering);
+      B.CreateBr(join);
+      B.SetInsertPoint(inside);
+      Value *t = B.CreateCall(k.windowedFirst, {eval, o, d, spans, tmin, extent(), rootBox, hull, tag, entering});
+      BasicBlock *insideEnd = B.GetInsertBlock();
+      B.CreateBr(join);
+      B.SetInsertPoint(join);
+      PHINode *first = B.CreatePHI(T, 2, "first");
+      first->addIncoming(lit(INFINITY), missed);
+      first->addIncoming(t, insideEnd);
+      return first;
+    }
     Value *count = B.CreateCall(eval, {o, d, spans, tmin, int32(1), lit(-INFINITY), lit(INFINITY)});
     return B.CreateCall(k.firstCrossing, {spans, count, tmin, extent(), tag, entering});
   }

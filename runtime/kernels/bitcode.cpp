@@ -121,10 +121,11 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
 #define CSGC_TABLE_KERNELS(T, S)                                                              \
   CSGC_TABLE_WALKS(T, S)                                                                      \
   extern "C" T csgc_k_windowed_first_##S(void *eval, const T *o, const T *d, void *spans, T tmin, \
-                                         T extent, const T *rootBox, int32_t *tag,             \
-                                         int32_t *entering) {                                  \
+                                         T extent, const T *rootBox, const void *hull,         \
+                                         int32_t *tag, int32_t *entering) {                    \
     return windowedFirst<T>(reinterpret_cast<WindowedEval<T>>(eval), o, d,                     \
-                            static_cast<Span<T> *>(spans), tmin, extent, rootBox, tag, entering); \
+                            static_cast<Span<T> *>(spans), tmin, extent, rootBox,              \
+                            static_cast<const Span<T> *>(hull), tag, entering);                \
   }                                                                                           \
   extern "C" int32_t csgc_k_table_normal_##S(const void *u, int32_t k, const T *x, T *n) {      \
     return tableNormal<T>(*static_cast<const TableUnion<T> *>(u), k, x, n);                    \

@@ -336,17 +336,20 @@ T tableFirst(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, T exten
 // The scene's first crossing at or after tmin, for a scene with a table
 // union below its root, as the interpreter's firstCrossing finds it: spans
 // wholly before tmin - 2 tol cannot hold or merge into it, nor any outside
-// the root's box [near, far]; a first pass looks only 1/64 of the scene's
-// extent past where the crossing may begin and is the answer when it finds
-// a crossing clear of that end by twice the tolerance; else a second pass
-// looks up to the end. eval(o, d, spans, tmin, firstOnly, wlo, whi) is the
-// scene's evaluation with children outside [wlo, whi] skipped.
+// where the root's crossings can be: the span `hull` of the root's spine
+// leaf (through first children of differences and intersections; null when
+// there is none), widened by twice the tolerance, else the root's box
+// [near, far]. A first pass looks only 1/64 of the scene's extent past where
+// the crossing may begin and is the answer when it finds a crossing clear of
+// that end by twice the tolerance; else a second pass looks up to the end
+// (the hull's, or the line's). eval(o, d, spans, tmin, firstOnly, wlo, whi)
+// is the scene's evaluation with children outside [wlo, whi] skipped.
 template <class T>
 using WindowedEval = int32_t (*)(const T *o, const T *d, void *spans, T tmin, int32_t firstOnly, T wlo, T whi);
 
 template <class T>
 T windowedFirst(WindowedEval<T> eval, const T o[3], const T d[3], Span<T> *spans, T tmin, T extent,
-                const T rootBox[6], int32_t *tag, int32_t *entering) {
+                const T rootBox[6], const Span<T> *hull, int32_t *tag, int32_t *entering) {
   const T inf = std::numeric_limits<T>::infinity();
   *tag = -1;
   *entering = 0;
@@ -359,19 +362,27 @@ T windowedFirst(WindowedEval<T> eval, const T o[3], const T d[3], Span<T> *spans
     return firstCrossing<T>(spans, n, tmin, extent, tag, entering);
   };
   T wlo = tmin - 2 * tolerance(tmin, extent);
-  const T inv[3] = {T(1) / d[0], T(1) / d[1], T(1) / d[2]};
-  const LineBoxes<T> boxes(o, d, inv);
   T near, far;
-  if (!boxes.interval(rootBox, near, far) || far < wlo)
+  if (hull) {
+    near = hull->t0 - 2 * tolerance(hull->t0, extent);
+    far = hull->t1 + 2 * tolerance(hull->t1, extent);
+  } else {
+    const T inv[3] = {T(1) / d[0], T(1) / d[1], T(1) / d[2]};
+    const LineBoxes<T> boxes(o, d, inv);
+    if (!boxes.interval(rootBox, near, far))
+      return inf;
+  }
+  if (far < wlo)
     return inf;
   wlo = detail::maxOf(wlo, near);
+  const T whiAll = hull ? far : inf;
   const T whi = detail::maxOf(near, tmin) + extent / 64;
   if (whi < far) {
     const T t = pass(wlo, whi);
     if (t < whi - 2 * tolerance(whi, extent))
       return t;
   }
-  return pass(wlo, inf);
+  return pass(wlo, whiAll);
 }
 
 // The outward unit normal of table part `k` (relative to firstPart) at x,

@@ -179,7 +179,7 @@ TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and
   // optimized code its own copy (a union through a BVH, unrolled; tables at
   // the root; tables below it).
   std::vector<TestRay> rays = randomRays(200, 23);
-  const size_t which = GENERATE(3, 5, 6);
+  const size_t which = GENERATE(3, 5, 6, 8);
   INFO("scene " << which);
   const ir::Scene scene = jitTestScenes()[which];
   std::string error;
@@ -413,6 +413,12 @@ TEST_CASE("jit: large unions of plain leaves become tables, the rest stays unrol
   for (const ir::Node &n : scenes[6].nodes)
     framed += n.bvhFramed();
   CHECK(framed == 1);
+  // The sponge alone: its root is the difference, whose first child (the
+  // turned box) bounds where crossings are looked for.
+  const ir::Node &root = scenes[8].nodes[scenes[8].root];
+  CHECK(root.kind == ir::NodeKind::Difference);
+  CHECK(scenes[8].nodes[root.children[0]].kind == ir::NodeKind::Leaf);
+  CHECK(jit::tableKind(scenes[8], root.children[1]) == kernels::kTablePolys);
 }
 
 TEST_CASE("jit: a table union of any size at the root; below it, one that needs too much stack is refused",

@@ -44,7 +44,7 @@ TEST_CASE("jit: object file and header work from a C program", "[jit][object]") 
   namespace fs = std::filesystem;
   // A mixed union; a union emitted as tables (at the root); tables below it;
   // small tables (scalar entries) beside unrolled packets.
-  const size_t which = GENERATE(1, 5, 6, 7);
+  const size_t which = GENERATE(1, 5, 6, 7, 8);
   INFO("scene " << which);
   fs::path dir =
       fs::temp_directory_path() / fmt::format("csgc_jit_object_{}_{}", static_cast<long>(getpid()), which);

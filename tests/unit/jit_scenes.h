@@ -18,6 +18,23 @@ inline Affine roundedAsOpenScad(Affine m) {
   return m;
 }
 
+// A turned box minus 72 turned bars (a small Menger-like sponge whose BVH is
+// built in the bars' frame); returns the difference node.
+inline int turnedSponge(SceneBuilder &b) {
+  const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(25), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
+  std::vector<int> bars;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int axis = 0; axis < 3; ++axis) {
+        ir::Vec3 lo{-1.3, -1.3, -1.3}, hi{1.3, 1.3, 1.3};
+        const ir::Real c1 = -0.875 + 0.25 * i, c2 = -0.6 + 0.6 * j, h = 0.05 + 0.01 * ((i + j) % 3);
+        lo[(axis + 1) % 3] = c1 - h, hi[(axis + 1) % 3] = c1 + h;
+        lo[(axis + 2) % 3] = c2 - h, hi[(axis + 2) % 3] = c2 + h;
+        bars.push_back(b.folded(b.box(lo, hi), turn));
+      }
+  return b.subtract({b.folded(b.box({-1, -1, -1}, {1, 1, 1}), turn), b.unite(bars)});
+}
+
 // Every kind of part, mapped and folded leaves, and all three booleans nested.
 inline std::vector<ir::Scene> jitTestScenes() {
   std::vector<ir::Scene> scenes;
@@ -128,18 +145,7 @@ inline std::vector<ir::Scene> jitTestScenes() {
     // Tables below the root, walked in windows: turned bars subtracted from
     // a turned box (a BVH in their frame), and boxes cut by a ball.
     SceneBuilder b;
-    const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(25), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
-    std::vector<int> bars;
-    for (int i = 0; i < 8; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int axis = 0; axis < 3; ++axis) {
-          ir::Vec3 lo{-1.3, -1.3, -1.3}, hi{1.3, 1.3, 1.3};
-          const ir::Real c1 = -0.875 + 0.25 * i, c2 = -0.6 + 0.6 * j, h = 0.05 + 0.01 * ((i + j) % 3);
-          lo[(axis + 1) % 3] = c1 - h, hi[(axis + 1) % 3] = c1 + h;
-          lo[(axis + 2) % 3] = c2 - h, hi[(axis + 2) % 3] = c2 + h;
-          bars.push_back(b.folded(b.box(lo, hi), turn));
-        }
-    int sponge = b.subtract({b.folded(b.box({-1, -1, -1}, {1, 1, 1}), turn), b.unite(bars)});
+    const int sponge = turnedSponge(b);
     std::vector<int> boxes;
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> pos(-1.6, 1.6), half(0.05, 0.25);
@@ -172,6 +178,16 @@ inline std::vector<ir::Scene> jitTestScenes() {
     ir::Scene mid = b.finish(-1, "40 balls and 12 boxes (scalar tables, unrolled packets)");
     ir::buildBvhs(mid);
     scenes.push_back(std::move(mid));
+  }
+  {
+    // The turned sponge alone: the root is the difference, so phi and hit
+    // look for crossings only within the span of its first child (the turned
+    // box, its spine leaf), far tighter than the root's world box.
+    SceneBuilder b;
+    turnedSponge(b);
+    ir::Scene sponge = b.finish(-1, "a turned sponge at the root (windows in its box's span)");
+    ir::buildBvhs(sponge);
+    scenes.push_back(std::move(sponge));
   }
   return scenes;
 }
