@@ -192,7 +192,9 @@ template <class T, int W, class Boxes>
                                                      T whi, T tNear[W], T tFar[W]) {
   unsigned mask = 0;
   const T inf = std::numeric_limits<T>::infinity();
-  if (line.general) {
+  // Lines with a zero or overflowing reciprocal, and long double (the
+  // reference interpreter: no 16-byte vectors of it), box by box.
+  auto boxByBox = [&] {
     for (int j = 0; j < W; ++j) {
       tNear[j] = inf;
       tFar[j] = -inf;
@@ -201,51 +203,57 @@ template <class T, int W, class Boxes>
       mask |= unsigned(hit && tFar[j] >= wlo && tNear[j] <= whi) << j;
     }
     return mask;
-  }
-  // L lanes at a time in one 16-byte vector (GCC's and clang's vector
-  // extension; every x86-64 and AArch64 host has them in registers): the
-  // same operations lane by lane, so the same values as interval().
-  constexpr int L = 16 / int(sizeof(T));
-  static_assert(W % L == 0, "a wide node is whole 16-byte vectors");
-  typedef T V __attribute__((vector_size(16)));
-  using Int = std::conditional_t<sizeof(T) == 4, int32_t, int64_t>;
-  typedef Int I __attribute__((vector_size(16)));
-  const T u = std::numeric_limits<T>::epsilon() / 2;
-  const T slack = 2 * (3 * u / (1 - 3 * u));
-  for (int c = 0; c < W; c += L) {
-    V tn = V{} - inf, tf = V{} + inf;
-    for (int k = 0; k < 3; ++k) {
-      V lo, hi;
-      std::memcpy(&lo, b.lo[k] + c, sizeof lo);
-      std::memcpy(&hi, b.hi[k] + c, sizeof hi);
-      const bool pos = line.nearPlane[k] < 3;
-      V nearSide = pos ? lo : hi, farSide = pos ? hi : lo;
-      if (line.padded) { // the near side moved out by pad (down when it is lo)
-        const T padNear = pos ? -line.pad[k] : line.pad[k];
-        nearSide = nearSide + padNear;
-        farSide = farSide - padNear;
+  };
+  if constexpr (!std::is_same_v<T, float> && !std::is_same_v<T, double>) {
+    return boxByBox();
+  } else {
+    if (line.general)
+      return boxByBox();
+    // L lanes at a time in one 16-byte vector (GCC's and clang's vector
+    // extension; every x86-64 and AArch64 host has them in registers): the
+    // same operations lane by lane, so the same values as interval().
+    using Int = std::conditional_t<sizeof(T) == 4, int32_t, int64_t>;
+    constexpr int L = 16 / int(sizeof(T));
+    static_assert(W % L == 0, "a wide node is whole 16-byte vectors");
+    typedef T V __attribute__((vector_size(16)));
+    typedef Int I __attribute__((vector_size(16)));
+    const T u = std::numeric_limits<T>::epsilon() / 2;
+    const T slack = 2 * (3 * u / (1 - 3 * u));
+    for (int c = 0; c < W; c += L) {
+      V tn = V{} - inf, tf = V{} + inf;
+      for (int k = 0; k < 3; ++k) {
+        V lo, hi;
+        std::memcpy(&lo, b.lo[k] + c, sizeof lo);
+        std::memcpy(&hi, b.hi[k] + c, sizeof hi);
+        const bool pos = line.nearPlane[k] < 3;
+        V nearSide = pos ? lo : hi, farSide = pos ? hi : lo;
+        if (line.padded) { // the near side moved out by pad (down when it is lo)
+          const T padNear = pos ? -line.pad[k] : line.pad[k];
+          nearSide = nearSide + padNear;
+          farSide = farSide - padNear;
+        }
+        const V t0 = (nearSide - line.o[k]) * line.inv[k], t1 = (farSide - line.o[k]) * line.inv[k];
+        tn = tn > t0 ? tn : t0; // detail::maxOf
+        tf = tf < t1 ? tf : t1; // detail::minOf
       }
-      const V t0 = (nearSide - line.o[k]) * line.inv[k], t1 = (farSide - line.o[k]) * line.inv[k];
-      tn = tn > t0 ? tn : t0; // detail::maxOf
-      tf = tf < t1 ? tf : t1; // detail::minOf
+      // detail::widenSlabs, lane by lane (|x| as maxOf(x, -x): no NaN here):
+      // the ends moved out by slack m where m is finite, by +0 where it is not
+      // (which can change only the sign of a zero end, never a comparison).
+      const V an = tn > -tn ? tn : -tn, af = tf > -tf ? tf : -tf;
+      const V m = an > af ? an : af;
+      const V w = V(I(slack * m) & I(m < inf));
+      tn = tn - w;
+      tf = tf + w;
+      // Lanes past count hold the empty box (lo = +inf, hi = -inf): tn = +inf
+      // and tf = -inf there, a miss.
+      const I hit = (tn <= tf) & (tf >= wlo) & (tn <= whi);
+      std::memcpy(tNear + c, &tn, sizeof tn);
+      std::memcpy(tFar + c, &tf, sizeof tf);
+      for (int j = 0; j < L; ++j)
+        mask |= unsigned(hit[j] & 1) << (c + j);
     }
-    // detail::widenSlabs, lane by lane (|x| as maxOf(x, -x): no NaN here):
-    // the ends moved out by slack m where m is finite, by +0 where it is not
-    // (which can change only the sign of a zero end, never a comparison).
-    const V an = tn > -tn ? tn : -tn, af = tf > -tf ? tf : -tf;
-    const V m = an > af ? an : af;
-    const V w = V(I(slack * m) & I(m < inf));
-    tn = tn - w;
-    tf = tf + w;
-    // Lanes past count hold the empty box (lo = +inf, hi = -inf): tn = +inf
-    // and tf = -inf there, a miss.
-    const I hit = (tn <= tf) & (tf >= wlo) & (tn <= whi);
-    std::memcpy(tNear + c, &tn, sizeof tn);
-    std::memcpy(tFar + c, &tf, sizeof tf);
-    for (int j = 0; j < L; ++j)
-      mask |= unsigned(hit[j] & 1) << (c + j);
+    return mask;
   }
-  return mask;
 }
 
 // A wide node's step: the children in `mask` (met at tNear) pushed as

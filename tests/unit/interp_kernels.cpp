@@ -301,7 +301,7 @@ TEMPLATE_TEST_CASE("kernels: LineBoxes gives lineBoxInterval's and lineMissesBox
 }
 
 TEMPLATE_TEST_CASE("kernels: a wide node's box tests give LineBoxes::interval's answers box by box", "[kernels]", float,
-                   double) {
+                   double, long double) {
   using T = TestType;
   constexpr int W = 4;
   const T inf = std::numeric_limits<T>::infinity();
