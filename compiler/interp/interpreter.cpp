@@ -4,7 +4,6 @@
 #include "runtime/kernels/bvh.h"
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -17,14 +16,6 @@ using kernels::Span;
 
 using ir::roundDown;
 using ir::roundUp;
-
-// A box in T, rounded outward: lo, then hi.
-template <class T> void outward(const ir::Box &b, T box[6]) {
-  for (int k = 0; k < 3; ++k) {
-    box[k] = roundDown<T>(b.lo[k]);
-    box[3 + k] = roundUp<T>(b.hi[k]);
-  }
-}
 
 // Scratch space reused by every call on this thread: calls on different
 // threads never share it, and one call never nests another.
@@ -102,7 +93,7 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
     nt.childBegin = static_cast<int>(children_.size());
     children_.insert(children_.end(), node.children.begin(), node.children.end());
     nt.childEnd = static_cast<int>(children_.size());
-    outward(node.bounds, nt.box);
+    ir::roundOutward(node.bounds, nt.box);
     // The kernels want room for na + nb spans, whatever the IR's tighter
     // static bound says, so capacities are recomputed from the children.
     int cap = 0;
@@ -182,7 +173,7 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
         std::copy(nodes_[node.bvhItems[k]].box, nodes_[node.bvhItems[k]].box + 6, box);
         return;
       }
-      outward(node.bvhFrame->itemBoxes[k], box);
+      ir::roundOutward(node.bvhFrame->itemBoxes[k], box);
     };
     for (size_t j = 0; j < node.wideBvh.size(); ++j) {
       const ir::WideBvhNode &w = node.wideBvh[j];
@@ -193,7 +184,7 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
         if (c < w.count && w.child[c] < 0)
           itemBox(-w.child[c] - 1, box);
         else if (c < w.count)
-          outward(node.bvhFramed() ? node.bvhFrame->wideBoxes[w.child[c]] : node.wideBvh[w.child[c]].box, box);
+          ir::roundOutward(node.bvhFramed() ? node.bvhFrame->wideBoxes[w.child[c]] : node.wideBvh[w.child[c]].box, box);
         for (int k = 0; k < 3; ++k) {
           bt.boxes.lo[k][c] = box[k];
           bt.boxes.hi[k][c] = box[3 + k];
@@ -202,7 +193,7 @@ template <class T> Interpreter<T>::Interpreter(const ir::Scene &scene) {
       }
       bvh_.push_back(bt);
     }
-    outward(node.bvhFramed() ? node.bvhFrame->wideBoxes[0] : node.wideBvh[0].box, nodes_[i].bvhBox);
+    ir::roundOutward(node.bvhFramed() ? node.bvhFrame->wideBoxes[0] : node.wideBvh[0].box, nodes_[i].bvhBox);
     nodes_[i].bvhRoot = base;
     nodes_[i].bvhDepth = node.wideBvhDepth;
     windowed_ = windowed_ || i != scene.root; // the root's own BVH prunes by itself

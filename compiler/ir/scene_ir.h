@@ -61,6 +61,14 @@ struct Box {
   void intersect(const Box &other); // shrink to the common part
 };
 
+// A box in T as backends store it: lo, then hi, each rounded outward.
+template <class T> void roundOutward(const Box &b, T box[6]) {
+  for (int k = 0; k < 3; ++k) {
+    box[k] = roundDown<T>(b.lo[k]);
+    box[3 + k] = roundUp<T>(b.hi[k]);
+  }
+}
+
 enum class PartKind {
   HalfSpace,        // {x : a.x <= s}; a is the outward unit normal
   Sphere,           // centre a, radius s

@@ -50,12 +50,6 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
   t.firstPart = scene.partCount();
   for (int c : n.children)
     t.firstPart = std::min(t.firstPart, scene.leaves[scene.nodes[c].leaf].firstPart);
-  auto outward = [](const ir::Box &b, T box[6]) {
-    for (int k = 0; k < 3; ++k) {
-      box[k] = ir::roundDown<T>(b.lo[k]);
-      box[3 + k] = ir::roundUp<T>(b.hi[k]);
-    }
-  };
   // Parts, for the normals and the half-space children.
   size_t partCount = 0;
   for (int c : n.children)
@@ -109,7 +103,7 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
     for (int c = 0; c < kernels::kTableArity; ++c) {
       T box[6] = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY}; // unused: empty
       if (c < w.count)
-        outward(w.child[c] < 0 ? itemBox(-w.child[c] - 1) : nodeBox(w.child[c]), box);
+        ir::roundOutward(w.child[c] < 0 ? itemBox(-w.child[c] - 1) : nodeBox(w.child[c]), box);
       for (int k = 0; k < 3; ++k) {
         q.boxes.lo[k][c] = box[k];
         q.boxes.hi[k][c] = box[3 + k];
@@ -118,7 +112,7 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
     }
     t.nodes.push_back(q);
   }
-  outward(nodeBox(0), t.box);
+  ir::roundOutward(nodeBox(0), t.box);
   t.depth = n.wideBvhDepth;
   if (n.bvhFramed()) { // as the interpreter's FrameT
     t.framed = true;

@@ -276,23 +276,6 @@ template <class Entry, class T, int W>
   }
 }
 
-// A BVH walk's step at an inner node: of the children the line meets (hit0,
-// hit1 at tNear n0, n1), push the farther first so that the nearer is
-// popped next. Entry is {node index, tNear}.
-template <class Entry, class T>
-[[gnu::always_inline]] inline void pushNearerLast(Entry *stack, int32_t &top, int32_t left, bool hit0, T n0,
-                                                  int32_t right, bool hit1, T n1) {
-  if (hit0 && hit1 && n0 <= n1) {
-    stack[top++] = {right, n1};
-    stack[top++] = {left, n0};
-    return;
-  }
-  if (hit0)
-    stack[top++] = {left, n0};
-  if (hit1)
-    stack[top++] = {right, n1};
-}
-
 // The line o + t d in a BVH's frame y = R x (the same t): o' = R o,
 // d' = R d, inv = 1 / d', and per axis the widening of the frame's boxes
 // that bounds the mapping's rounding wherever the line is in the union's
