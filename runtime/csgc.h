@@ -72,7 +72,10 @@ typedef int32_t (*csgc_hit_f32_fn)(const void *self, const float o[3],
                                    const float d[3], float tmin,
                                    csgc_hit_f32 *out);
 /* Writes at most `capacity` crossings with t >= tmin in ascending order and
- * returns how many there are; capacity >= max_crossings always suffices. */
+ * returns how many there are; capacity >= max_crossings always suffices.
+ * Generated code for a scene that is one large union finds them in buffers
+ * that start small and move to the heap for a ray that meets many of its
+ * children: -1 (nothing written) only when that memory cannot be had. */
 typedef int32_t (*csgc_crossings_f64_fn)(const void *self, const double o[3],
                                          const double d[3], double tmin,
                                          csgc_crossing_f64 *out,

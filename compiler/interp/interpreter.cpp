@@ -649,22 +649,14 @@ void Interpreter<T>::crossings(const T o[3], const T d[3], T tmin,
   if (n == 0)
     return;
   const Span<T> *sp = s.spans.data() + nodes_[root_].offset;
-  const T inf = std::numeric_limits<T>::infinity();
-  const T limit = tmin - kernels::tolerance(tmin, extent_);
-  auto add = [&](T t, int32_t tag, bool entering) {
-    if (!(t >= limit) || !(std::fabs(t) < inf) || tag < 0)
-      return;
+  kernels::forEachCrossing<T>(sp, n, tmin, extent_, [&](T t, int32_t tag, int32_t entering) {
     RayHit<T> h;
     h.t = std::max(t, tmin);
     h.leaf = partLeaf_[tag >> 1];
-    h.entering = entering;
+    h.entering = entering != 0;
     normalAt(tag, o, d, h.t, h.normal);
     out.push_back(h);
-  };
-  for (int32_t i = 0; i < n; ++i) {
-    add(sp[i].t0, sp[i].tag0, true);
-    add(sp[i].t1, sp[i].tag1, false);
-  }
+  });
 }
 
 template <class T>

@@ -49,6 +49,7 @@ struct Kernels {
   Function *unite, *intersect, *subtract;
   Function *firstCrossing, *crossingList;
   Function *tableSpheres, *tablePolys, *tableNormal, *windowedFirst, *tableFirstSpheres, *tableFirstPolys;
+  Function *tableCrossingsSpheres, *tableCrossingsPolys;
 };
 
 // The most stack one generated function may take for its span buffers
@@ -112,10 +113,11 @@ public:
     // With a union of kPacketTableMinItems or more as tables, the packet
     // entry points run the scalar evaluation per lane (below that they walk
     // its BVH unrolled); a scene that is one table union finds first
-    // crossings without eval (kernels::tableFirst), so only crossings needs it.
+    // crossings without eval (kernels::tableFirst, kernels::tableCrossings), in
+    // buffers that do not grow with the union.
     const bool rootTable = S.root >= 0 && tableOf[S.root];
-    const bool firstNeedsEval = !rootTable && (want(0) || want(1) || (packets && packetTables));
-    Function *eval = want(2) || firstNeedsEval ? emitEval() : nullptr;
+    const bool needsEval = !rootTable && (want(0) || want(1) || want(2) || (packets && packetTables));
+    Function *eval = needsEval ? emitEval() : nullptr;
     Function *evalLane = packets && !packetTables ? emitEvalLane() : nullptr;
     Function *prepare = evalLane ? emitPreparePacket() : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
@@ -214,6 +216,8 @@ private:
         {"windowed_first", &k.windowedFirst},
         {"table_first_spheres", &k.tableFirstSpheres},
         {"table_first_polys", &k.tableFirstPolys},
+        {"table_crossings_spheres", &k.tableCrossingsSpheres},
+        {"table_crossings_polys", &k.tableCrossingsPolys},
     };
     for (auto &[base, slot] : all)
       if (Error e = get(base, *slot))
@@ -1168,15 +1172,21 @@ private:
     return {spans, B.CreateCall(eval, {o, d, spans, tmin, int32(firstOnly), lit(-INFINITY), lit(INFINITY)})};
   }
 
+  // The small buffers of a root table union's walks (tableFirst,
+  // tableCrossings: kernels::tableFirstScratchBytes), on the stack.
+  Value *rootTableScratch(const Twine &label) {
+    auto *scratch = cast<AllocaInst>(
+        stackArray(Type::getInt8Ty(C), static_cast<int>(tableInfo[S.root].firstScratchBytes), label));
+    scratch->setAlignment(Align(16));
+    return scratch;
+  }
+
   // The scene's first crossing at or after tmin for the ray (o, d), its tag
   // and direction into the slots.
   Value *firstOf(Function *eval, Value *o, Value *d, Value *tmin, Value *tag, Value *entering) {
     if (S.root >= 0 && tableOf[S.root]) { // the scene is one table union
-      const TableInfo &info = tableInfo[S.root];
-      auto *scratch = cast<AllocaInst>(stackArray(Type::getInt8Ty(C), static_cast<int>(info.firstScratchBytes),
-                                                  "table.first"));
-      scratch->setAlignment(Align(16));
-      Function *walk = info.kind == kernels::kTableSpheres ? k.tableFirstSpheres : k.tableFirstPolys;
+      Value *scratch = rootTableScratch("table.first");
+      Function *walk = tableInfo[S.root].kind == kernels::kTableSpheres ? k.tableFirstSpheres : k.tableFirstPolys;
       return B.CreateCall(walk, {tableOf[S.root], o, d, tmin, extent(), tag, entering, scratch});
     }
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
@@ -1246,6 +1256,25 @@ private:
     begin(name("crossings"), i32, {ptr, ptr, T, ptr, i32}, false);
     Value *o = F->getArg(0), *d = F->getArg(1), *tmin = F->getArg(2), *out = F->getArg(3);
     Value *cap = F->getArg(4);
+    if (S.root >= 0 && tableOf[S.root]) { // the scene is one table union
+      Value *scratch = rootTableScratch("table.crossings");
+      Function *walk =
+          tableInfo[S.root].kind == kernels::kTableSpheres ? k.tableCrossingsSpheres : k.tableCrossingsPolys;
+      // The kernel writes t, entering and the tag (in the leaf field) of
+      // the first `cap`; here the tags become normals and leaf ids.
+      Value *total = B.CreateCall(walk, {tableOf[S.root], o, d, tmin, extent(), out, cap, scratch});
+      Value *some = B.CreateSelect(B.CreateICmpSLT(total, int32(0)), int32(0), total); // -1: no memory
+      Value *written = B.CreateSelect(B.CreateICmpSLT(cap, some), cap, some);
+      loop(written, [&](Value *i) {
+        Value *c = B.CreateInBoundsGEP(crossingTy, out, {i});
+        Value *t = B.CreateLoad(T, B.CreateStructGEP(crossingTy, c, 0));
+        Value *tag = B.CreateLoad(i32, B.CreateStructGEP(crossingTy, c, 2));
+        Value *leafId = B.CreateCall(normal, {o, d, t, tag, B.CreateStructGEP(crossingTy, c, 1)});
+        B.CreateStore(leafId, B.CreateStructGEP(crossingTy, c, 2));
+      });
+      B.CreateRet(total);
+      return F;
+    }
     auto [spans, count] = evalInto(eval, o, d, tmin, false);
     int most = 2 * rootCapacity();
     Value *ts = stackArray(T, most, "ts"), *tags = stackArray(i32, most, "tags");

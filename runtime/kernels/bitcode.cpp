@@ -20,27 +20,17 @@ using namespace csgc::kernels;
 
 namespace {
 
-// The crossings of a span list at or after tmin, in ascending order: ends
-// within the tolerance below tmin count and are reported as tmin (the rule of
-// firstCrossing, and the interpreter's); infinite ends are not crossings.
+// The crossings of a span list (forEachCrossing) into ts, tags, entering.
 template <class T>
 int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32_t *tags,
                      int32_t *entering) {
-  const T inf = std::numeric_limits<T>::infinity();
-  const T limit = tmin - tolerance(tmin, extent);
   int32_t count = 0;
-  auto add = [&](T t, int32_t tag, int32_t enter) {
-    if (!(t >= limit) || !(std::fabs(t) < inf) || tag < 0)
-      return;
+  forEachCrossing<T>(s, n, tmin, extent, [&](T t, int32_t tag, int32_t enter) {
     ts[count] = t > tmin ? t : tmin;
     tags[count] = tag;
     entering[count] = enter;
     ++count;
-  };
-  for (int32_t i = 0; i < n; ++i) {
-    add(s[i].t0, s[i].tag0, 1);
-    add(s[i].t1, s[i].tag1, 0);
-  }
+  });
   return count;
 }
 

@@ -19,6 +19,8 @@ extern const csgc_host_walk csgc_host_walks[] = {
     CSGC_HOST_WALK(csgc_k_table_first_spheres_f64), CSGC_HOST_WALK(csgc_k_table_first_polys_f64),
     CSGC_HOST_WALK(csgc_k_table_spheres_f32),       CSGC_HOST_WALK(csgc_k_table_polys_f32),
     CSGC_HOST_WALK(csgc_k_table_first_spheres_f32), CSGC_HOST_WALK(csgc_k_table_first_polys_f32),
+    CSGC_HOST_WALK(csgc_k_table_crossings_spheres_f64), CSGC_HOST_WALK(csgc_k_table_crossings_polys_f64),
+    CSGC_HOST_WALK(csgc_k_table_crossings_spheres_f32), CSGC_HOST_WALK(csgc_k_table_crossings_polys_f32),
 };
 #undef CSGC_HOST_WALK
 extern const int csgc_host_walk_count = sizeof csgc_host_walks / sizeof csgc_host_walks[0];

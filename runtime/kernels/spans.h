@@ -143,6 +143,23 @@ T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
   return inf;
 }
 
+// The crossings of a span list at or after tmin, in ascending order, as
+// add(t, tag, entering): the span ends at or above tmin - tol with a part
+// (tag >= 0), infinite ends left out. The caller reports an end below tmin as
+// tmin (the rule of firstCrossing).
+template <class T, class Add> void forEachCrossing(const Span<T> *s, int32_t n, T tmin, T extent, Add &&add) {
+  const T inf = detail::inf<T>();
+  const T limit = tmin - tolerance(tmin, extent);
+  auto end = [&](T t, int32_t tag, int32_t entering) {
+    if (t >= limit && std::fabs(t) < inf && tag >= 0)
+      add(t, tag, entering);
+  };
+  for (int32_t i = 0; i < n; ++i) {
+    end(s[i].t0, s[i].tag0, 1);
+    end(s[i].t1, s[i].tag1, 0);
+  }
+}
+
 namespace detail {
 
 // The slabs of [lo, hi] over the whole line o + t d (t in R): false when a

@@ -6,9 +6,21 @@
 // host_kernels.cpp), so that a scene's module does not recompile them.
 #pragma once
 
+#include "runtime/csgc.h"
 #include "runtime/kernels/table_union.h"
 
+#include <cstddef>
 #include <cstdint>
+
+// tableCrossings() writes the caller's csgc_crossing_f32 / _f64 records.
+#define CSGC_SAME_CROSSING(T, C)                                                                 \
+  static_assert(sizeof(csgc::kernels::TableCrossing<T>) == sizeof(C) &&                           \
+                offsetof(csgc::kernels::TableCrossing<T>, normal) == offsetof(C, normal) &&       \
+                offsetof(csgc::kernels::TableCrossing<T>, leaf) == offsetof(C, leaf) &&           \
+                offsetof(csgc::kernels::TableCrossing<T>, entering) == offsetof(C, entering));
+CSGC_SAME_CROSSING(float, csgc_crossing_f32)
+CSGC_SAME_CROSSING(double, csgc_crossing_f64)
+#undef CSGC_SAME_CROSSING
 
 #define CSGC_TABLE_WALKS(T, S)                                                                \
                                                               \
@@ -35,6 +47,18 @@
                                             int32_t *tag, int32_t *entering, void *scratch) {      \
     return tableFirst<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag,   \
                                       entering, scratch);                                            \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_table_crossings_spheres_##S(const void *u, const T *o, const T *d, T tmin,  \
+                                                        T extent, void *out, int32_t cap,          \
+                                                        void *scratch) {                           \
+    return tableCrossings<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, \
+                                            static_cast<TableCrossing<T> *>(out), cap, scratch);     \
+  }                                                                                           \
+  extern "C" int32_t csgc_k_table_crossings_polys_##S(const void *u, const T *o, const T *d, T tmin,    \
+                                                      T extent, void *out, int32_t cap,            \
+                                                      void *scratch) {                             \
+    return tableCrossings<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent,   \
+                                          static_cast<TableCrossing<T> *>(out), cap, scratch);       \
   }
 
 // The walks compiled into csgc (host_walks.cpp), by name, for the JIT.

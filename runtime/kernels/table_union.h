@@ -333,6 +333,47 @@ T tableFirst(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, T exten
   return firstCrossing<T>(b.acc, n, tmin, extent, tag, entering);
 }
 
+// One crossing as csgc.h lays it out (csgc_crossing_f32, csgc_crossing_f64).
+template <class T> struct TableCrossing {
+  T t;
+  T normal[3];
+  int32_t leaf, entering;
+};
+
+// A scene that is one table union: its crossings at or after tmin in
+// ascending order (the interpreter's list, forEachCrossing), the first `cap`
+// of them into out with t and entering set and the crossing's tag in `leaf`
+// (the generated code turns tags into normals and leaf ids); returns how many
+// there are. Like tableFirst(), it starts in small buffers in scratch
+// (tableFirstScratchBytes()) and moves to the heap only for a line that meets
+// more children than they hold, so any number of children fits; -1 only when
+// that memory cannot be had.
+template <class T, int32_t Kind>
+int32_t tableCrossings(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, T extent, TableCrossing<T> *out,
+                       int32_t cap, void *scratch) {
+  const T inf = std::numeric_limits<T>::infinity();
+  Span<T> *acc = static_cast<Span<T> *>(scratch);
+  TableEntry<T> *stack = reinterpret_cast<TableEntry<T> *>(acc + 2 * kTableFirstSpans);
+  TableBuffers<T> b(acc, acc + kTableFirstSpans, kTableFirstSpans, stack + tableStackEntries(u.depth),
+                    kTableFirstAside);
+  int32_t n = 0;
+  if (!tableWalk<T, Kind>(u, o, d, tmin, false, -inf, inf, extent, stack, b, n))
+    return -1;
+  // As tableUnion(): sorted by start, merged in one regularizing pass (into
+  // tmp, which has acc's room).
+  std::sort(b.acc, b.acc + n, [](const Span<T> &x, const Span<T> &y) {
+    return x.t0 < y.t0 || (x.t0 == y.t0 && x.tag0 < y.tag0);
+  });
+  const int32_t merged = spanUnion<T>(b.acc, n, nullptr, 0, b.tmp, extent);
+  int32_t count = 0;
+  forEachCrossing<T>(b.tmp, merged, tmin, extent, [&](T t, int32_t tag, int32_t entering) {
+    if (count < cap)
+      out[count] = {t > tmin ? t : tmin, {0, 0, 0}, tag, entering};
+    ++count;
+  });
+  return count;
+}
+
 // The scene's first crossing at or after tmin, for a scene with a table
 // union below its root, as the interpreter's firstCrossing finds it: spans
 // wholly before tmin - 2 tol cannot hold or merge into it, nor any outside

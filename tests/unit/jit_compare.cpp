@@ -421,7 +421,7 @@ TEST_CASE("jit: large unions of plain leaves become tables, the rest stays unrol
   CHECK(jit::tableKind(scenes[8], root.children[1]) == kernels::kTablePolys);
 }
 
-TEST_CASE("jit: a table union of any size at the root; below it, one that needs too much stack is refused",
+TEST_CASE("jit: a table union of any size at the root, object files too; below it, one that needs too much stack is refused",
           "[jit]") {
   SceneBuilder b;
   std::vector<int> balls;
@@ -431,8 +431,8 @@ TEST_CASE("jit: a table union of any size at the root; below it, one that needs 
   ir::Scene scene = b.finish(-1, "20000 balls");
   ir::buildBvhs(scene);
   std::string error;
-  // phi and hit need no buffer of the union's size (kernels::tableFirst);
-  // crossings would, and the interpreter answers it instead.
+  // phi, hit and crossings need no buffer of the union's size
+  // (kernels::tableFirst, kernels::tableCrossings).
   auto jit = jit::compileScene(scene, {}, &error);
   INFO(error);
   REQUIRE(jit);
@@ -445,12 +445,31 @@ TEST_CASE("jit: a table union of any size at the root; below it, one that needs 
     for (double &v : ray.o)
       v = 0.5 + v / 3; // around the balls' block
   CHECK(compareTables<double>(r, j, rays, 0) > 50);
-  // Object files carry crossings too: refused, with the reason.
+  CHECK(compareTables<float>(r, j, rays, 0) > 50);
+  // A line along a row of 100 balls: 200 crossings, more than the kernel's
+  // first buffers hold (it moves them to the heap).
+  const double along[3] = {-1, 0.5, 0}, east[3] = {1, 0, 0};
+  std::vector<csgc_crossing_f64> cj(j.max_crossings), cr(r.max_crossings);
+  const int32_t n = j.crossings_f64(j.self, along, east, 0, cj.data(), j.max_crossings);
+  REQUIRE(n == 200);
+  REQUIRE(r.crossings_f64(r.self, along, east, 0, cr.data(), r.max_crossings) == n);
+  for (int i = 0; i < n; ++i) {
+    CHECK(cj[i].t == cr[i].t);
+    CHECK(cj[i].leaf == cr[i].leaf);
+    CHECK(cj[i].entering == cr[i].entering);
+    CHECK(cj[i].normal[0] == cr[i].normal[0]);
+  }
+  // A buffer too small for them: the first ones, and the number there are.
+  CHECK(j.crossings_f64(j.self, along, east, 0, cj.data(), 3) == n);
+  CHECK(cj[2].t == cr[2].t);
+  // Object files carry all the entry points of such a scene.
   jit::ObjectOptions opt;
-  opt.objectPath = (std::filesystem::temp_directory_path() / "csgc_refused.o").string();
-  opt.headerPath = (std::filesystem::temp_directory_path() / "csgc_refused.h").string();
-  CHECK_FALSE(jit::writeObject(scene, opt, &error));
-  CHECK(error.find("KiB of stack") != std::string::npos);
+  opt.objectPath = (std::filesystem::temp_directory_path() / "csgc_20000_balls.o").string();
+  opt.headerPath = (std::filesystem::temp_directory_path() / "csgc_20000_balls.h").string();
+  CHECK(jit::writeObject(scene, opt, &error));
+  CHECK(error.empty());
+  std::filesystem::remove(opt.objectPath);
+  std::filesystem::remove(opt.headerPath);
 
   // Below the root the table's spans need buffers of its size: refused.
   SceneBuilder c;
