@@ -50,6 +50,7 @@ struct Kernels {
   Function *firstCrossing, *crossingList;
   Function *tableSpheres, *tablePolys, *tableNormal, *windowedFirst, *tableFirstSpheres, *tableFirstPolys;
   Function *tableCrossingsSpheres, *tableCrossingsPolys;
+  Function *tablePacketSpheres, *tablePacketPolys; // for this precision's packet width
 };
 
 // The most stack one generated function may take for its span buffers
@@ -222,7 +223,10 @@ private:
     for (auto &[base, slot] : all)
       if (Error e = get(base, *slot))
         return e;
-    return Error::success();
+    const std::string w = "_w" + std::to_string(width);
+    if (Error e = get(("table_packet_spheres" + w).c_str(), k.tablePacketSpheres))
+      return e;
+    return get(("table_packet_polys" + w).c_str(), k.tablePacketPolys);
   }
 
   Value *real(ir::Real v) { return ConstantFP::get(T, f32 ? toT<float>(v) : toT<double>(v)); }
@@ -1307,6 +1311,20 @@ private:
   // evaluation of that lane's ray.
   std::function<Value *(Value *)> laneFirst(Function *eval, Function *prepare, Function *evalLane, Value *rays,
                                             Value *tmin, Value *tag, Value *entering) {
+    if (!evalLane && S.root >= 0 && tableOf[S.root]) {
+      // The scene is one table union: one walk for the packet's lanes
+      // (kernels::tablePacketFirst), then each lane's answer.
+      Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
+      Value *ents = stackArray(i32, width, "entering.lanes");
+      Function *walk = tableInfo[S.root].kind == kernels::kTableSpheres ? k.tablePacketSpheres : k.tablePacketPolys;
+      // (scratch: for lanes left to kernels::tableFirst)
+      B.CreateCall(walk, {tableOf[S.root], rays, tmin, extent(), ts, tags, ents, rootTableScratch("table.first")});
+      return [=, this](Value *i) {
+        B.CreateStore(B.CreateLoad(i32, elem(tags, i32, i)), tag);
+        B.CreateStore(B.CreateLoad(i32, elem(ents, i32, i)), entering);
+        return static_cast<Value *>(B.CreateLoad(T, elem(ts, T, i)));
+      };
+    }
     if (!evalLane) {
       Value *o = stackArray(T, 3, "o.lane"), *d = stackArray(T, 3, "d.lane");
       return [=, this](Value *i) {

@@ -12,6 +12,7 @@
 #define CSGC_KERNELS_PORTABLE 1 // no x86 intrinsics: the bitcode serves any target
 #include "runtime/kernels/kernels.h"
 #include "runtime/kernels/table_abi.h"
+#include "runtime/kernels/table_packet.h"
 
 #include <cmath>
 #include <limits>
@@ -105,6 +106,22 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
                            entering);                                                         \
   }
 
+// A packet of W lanes through a scene that is one table union
+// (table_packet.h): csgc_k_table_packet_<kind>_w<W>_<precision>.
+#define CSGC_TABLE_PACKET(T, S, W)                                                            \
+  extern "C" void csgc_k_table_packet_spheres_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
+                                                         T *t, int32_t *tag, int32_t *entering, \
+                                                         void *scratch) {                      \
+    tablePacketFirst<T, kTableSpheres, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
+                                          entering, scratch);                                 \
+  }                                                                                           \
+  extern "C" void csgc_k_table_packet_polys_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
+                                                       T *t, int32_t *tag, int32_t *entering, \
+                                                       void *scratch) {                        \
+    tablePacketFirst<T, kTablePolys, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
+                                        entering, scratch);                                   \
+  }
+
 // Unions emitted as tables (table_union.h, table_abi.h): `u` is a
 // TableUnion<T>; and the windowed first crossing of a scene with a table
 // below its root (`eval` is the scene's evaluation).
@@ -125,3 +142,9 @@ CSGC_KERNELS(double, f64)
 CSGC_KERNELS(float, f32)
 CSGC_TABLE_KERNELS(double, f64)
 CSGC_TABLE_KERNELS(float, f32)
+CSGC_TABLE_PACKET(double, f64, 2)
+CSGC_TABLE_PACKET(double, f64, 4)
+CSGC_TABLE_PACKET(double, f64, 8)
+CSGC_TABLE_PACKET(float, f32, 4)
+CSGC_TABLE_PACKET(float, f32, 8)
+CSGC_TABLE_PACKET(float, f32, 16)

@@ -3,6 +3,7 @@
 // tolerance), first crossings, the box cull and the half-space edge cases.
 #include "runtime/kernels/bvh.h"
 #include "runtime/kernels/kernels.h"
+#include "runtime/kernels/table_packet.h"
 
 #include <catch2/catch.hpp>
 
@@ -343,6 +344,63 @@ TEMPLATE_TEST_CASE("kernels: a wide node's box tests give LineBoxes::interval's 
     }
   });
   CHECK(checked > 100000);
+  CHECK(hits > checked / 10);
+  CHECK(differing == 0);
+}
+
+TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's answers lane by lane", "[kernels]",
+                   float, double) {
+  // PacketLines (table_packet.h): W lines of forEachLine (those that are not
+  // general; each lane a different one), padded and not, against boxes
+  // finite, half-infinite and flat, with windows.
+  using T = TestType;
+  constexpr int W = 16 / (sizeof(T) / 4) / 1; // the AVX-512 widths: 16 floats, 8 doubles
+  const T inf = std::numeric_limits<T>::infinity();
+  const T boxes[][6] = {{0, 0, 0, 1, 1, 1},       {-1, -1, -1, 1, 1, 1}, {0.5, 0, -inf, 0.5, 2, inf},
+                        {-inf, -inf, 0, inf, inf, 1}, {1, 1, 1, 3, 3, 3}, {-3, 0.25, 0.5, -2, 0.75, 0.625}};
+  const T windows[] = {-inf, T(0.2), T(1.5), T(-2)};
+  struct Line {
+    T o[3], d[3], inv[3];
+  };
+  std::vector<Line> all;
+  forEachLine<T>([&](const T o[3], const T d[3], const T inv[3]) {
+    if (LineBoxes<T>(o, d, inv).general)
+      return;
+    Line l;
+    for (int k = 0; k < 3; ++k)
+      l.o[k] = o[k], l.d[k] = d[k], l.inv[k] = inv[k];
+    all.push_back(l);
+  });
+  REQUIRE(all.size() > 1000);
+  int checked = 0, differing = 0, hits = 0;
+  const T pad[3] = {T(0.25), T(0), T(1e-3)};
+  for (bool padded : {false, true})
+    for (size_t first = 0; first + W <= all.size(); first += W / 2) {
+      PacketLines<T, W> lanes;
+      std::vector<LineBoxes<T>> line;
+      for (int l = 0; l < W; ++l) {
+        const Line &x = all[first + l];
+        line.emplace_back(x.o, x.d, x.inv);
+        if (padded)
+          line.back().widen(pad);
+      }
+      for (int l = 0; l < W; ++l)
+        lanes.set(l, line[l]);
+      for (const auto &b : boxes)
+        for (T wlo : windows) {
+          typename PacketLines<T, W>::V tn, tf;
+          const uint32_t mask = lanes.intervals(b, b + 3, wlo, tn, tf);
+          for (int l = 0; l < W; ++l) {
+            ++checked;
+            T n = 0, f = 0;
+            const bool meets = line[l].interval(b, n, f) && f >= wlo;
+            hits += meets;
+            if (meets != bool(mask >> l & 1) || (meets && (!(n == tn[l]) || !(f == tf[l]))))
+              ++differing;
+          }
+        }
+    }
+  CHECK(checked > 50000);
   CHECK(hits > checked / 10);
   CHECK(differing == 0);
 }

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <random>
 #include <limits>
 #include <thread>
 
@@ -249,9 +250,11 @@ namespace {
 
 // Packets (box masks and vectorized leaves, then per-lane booleans) must give
 // exactly the scalar entry points' answers, lane by lane.
-int checkPacketsAgainstScalar(const csgc_scene &s, uint64_t seed, int packets) {
+// Packets of `rays` (V = the f32 width per packet, the f64 packets take the
+// first W of each V) against the scalar entry points, lane by lane.
+int checkPacketsAgainstScalar(const csgc_scene &s, const std::vector<TestRay> &rays) {
   const int W = s.packet_width_f64, V = s.packet_width_f32;
-  std::vector<TestRay> rays = randomRays(V * packets, seed);
+  const int packets = static_cast<int>(rays.size()) / V;
   std::vector<double> rd(6 * W), outd(4 * W), td(W);
   std::vector<float> rf(6 * V), outf(4 * V), tf(V);
   std::vector<int32_t> leafd(W), leaff(V);
@@ -297,6 +300,10 @@ int checkPacketsAgainstScalar(const csgc_scene &s, uint64_t seed, int packets) {
   return hits;
 }
 
+int checkPacketsAgainstScalar(const csgc_scene &s, uint64_t seed, int packets) {
+  return checkPacketsAgainstScalar(s, randomRays(s.packet_width_f32 * packets, static_cast<unsigned>(seed)));
+}
+
 } // namespace
 
 TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
@@ -314,6 +321,74 @@ TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
     hits += checkPacketsAgainstScalar(s, 17 + i, 8);
   }
   CHECK(hits > 0);
+}
+
+TEST_CASE("jit: packets through a table union at the root walk it once for all lanes, with each lane's answer",
+          "[jit]") {
+  // Balls in a block (nesting, overlapping, apart), and the same union of
+  // turned boxes (a table in the boxes' frame): each packet mixes lines that
+  // meet many children, lines from inside them (crossings that move past
+  // what was put aside), lines that miss, and lines with zero direction
+  // components (left to the scalar walk).
+  std::string error;
+  for (int framed = 0; framed < 2; ++framed) {
+    INFO((framed ? "turned boxes" : "balls"));
+    SceneBuilder b;
+    const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(30), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
+    std::vector<int> kids;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> pos(-1, 1), rad(0.05, 0.3);
+    for (int i = 0; i < 300; ++i) {
+      const ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
+      const double r = rad(rng);
+      kids.push_back(framed ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
+                            : b.sphere(c, r));
+    }
+    kids.push_back(framed ? b.folded(b.box({-0.4, -0.4, -0.4}, {0.4, 0.4, 0.4}), turn) : b.sphere({0, 0, 0}, 0.4));
+    b.unite(kids);
+    ir::Scene scene = b.finish(-1, "a table union at the root");
+    ir::buildBvhs(scene);
+    REQUIRE(jit::tableKind(scene, scene.root) == (framed ? kernels::kTablePolys : kernels::kTableSpheres));
+    int nodeFramed = 0;
+    for (const ir::Node &n : scene.nodes)
+      nodeFramed += n.bvhFramed();
+    REQUIRE(nodeFramed == framed);
+    auto jit = jit::compileScene(scene, {}, &error);
+    INFO(error);
+    REQUIRE(jit);
+    const csgc_scene &s = jit->table();
+    // Packets as a camera's or a light's neighbouring rays make them (lines
+    // close together: the packet walk; incoherent packets go lane by lane):
+    // from outside the block or from inside it, where lines start in
+    // children; a lane with a zero direction component now and then.
+    const int V = s.packet_width_f32;
+    std::uniform_real_distribution<double> unit(-1, 1);
+    std::vector<TestRay> rays;
+    for (int p = 0; p < 48; ++p) {
+      double o[3], aim[3];
+      for (int k = 0; k < 3; ++k) {
+        o[k] = p % 3 == 0 ? 0.8 * unit(rng) : 3 * unit(rng);
+        aim[k] = 0.7 * unit(rng) - o[k];
+      }
+      for (int l = 0; l < V; ++l) {
+        TestRay r;
+        for (int k = 0; k < 3; ++k) {
+          r.o[k] = o[k] + 1e-3 * unit(rng);
+          r.d[k] = aim[k] + 0.03 * unit(rng);
+        }
+        if (l == p % V && p % 4 == 1)
+          r.d[p % 3] = 0;
+        rays.push_back(r);
+      }
+    }
+    // (Incoherent packets too.)
+    for (const TestRay &r : randomRays(V * 8, 41 + framed, 3))
+      rays.push_back(r);
+    CHECK(checkPacketsAgainstScalar(s, rays) > 40);
+    // And the scalar entry points against the interpreter on the same rays.
+    auto ref = makeInterpreterBackend(scene);
+    CHECK(compareTables<double>(ref->table(), s, rays, 0) > 40);
+  }
 }
 
 TEST_CASE("jit: packets compiled ahead on a background thread give the scalar answers", "[jit]") {

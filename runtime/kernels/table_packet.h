@@ -1,0 +1,325 @@
+// table_packet.h: a packet of W rays through a scene that is one table union.
+//
+// The packet entry points of such a scene (phi_packet, hit_packet) walk the
+// union's wide BVH once for all W lanes instead of once per lane: a node's
+// four child boxes are tested against every lane at once (vectors of W
+// lanes, the same operations lane by lane as wideIntervals(), so the same
+// intervals), a child is visited by the lanes whose lines meet its box, and
+// the children are taken nearest first (by the first lane that meets them).
+// Each lane keeps its own merged spans and crossing and its own pruning: a
+// node or item is put aside for the lanes whose crossing it starts past (by
+// more than twice the tolerance) and taken back for those whose crossing
+// moves past it, as tableWalk() does for one line. So each lane visits every
+// child that its own walk would not have put aside for good, and merges them
+// into the same union: the answers are tableFirst()'s, lane by lane (tests
+// check them bit for bit). Lines that need the general box test (a zero or
+// overflowing reciprocal), and lanes that need more room than the packet
+// walk has (kPacketStack, kPacketAside, kPacketSpans), are left to
+// tableFirst(), in the caller's scratch (tableFirstScratchBytes()).
+#pragma once
+
+#include "runtime/kernels/table_union.h"
+
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+namespace csgc::kernels {
+
+// W lines (LineBoxes, none general) side by side, and one box tested
+// against all of them: intervals() is LineBoxes::interval lane by lane (the
+// same operations as wideIntervals(), in vectors of W lanes).
+template <class T, int W> struct PacketLines {
+  static_assert(W >= 1 && W <= 32, "lanes are bits of a 32-bit mask");
+  typedef T V __attribute__((vector_size(W * sizeof(T))));
+  using Int = std::conditional_t<sizeof(T) == 4, int32_t, int64_t>;
+  typedef Int I __attribute__((vector_size(W * sizeof(T))));
+  V o[3], inv[3], pad[3];
+  I pos[3]; // -1 where the near plane is lo (d[k] > 0)
+  bool padded = false; // every lane's boxes widened by its pad (a frame)
+
+  // Lane l: `line` (not general), widened or not like every other lane.
+  void set(int l, const LineBoxes<T> &line) {
+    padded = line.padded;
+    for (int k = 0; k < 3; ++k) {
+      o[k][l] = line.o[k];
+      inv[k][l] = line.inv[k];
+      pad[k][l] = line.padded ? line.pad[k] : T(0);
+      pos[k][l] = line.nearPlane[k] < 3 ? -1 : 0;
+    }
+  }
+
+  // Bit l set when lane l's line meets the box [lo, hi] with tFar >= wlo;
+  // tNear, tFar its interval.
+  [[gnu::always_inline]] uint32_t intervals(const T lo[3], const T hi[3], T wlo, V &tNear, V &tFar) const {
+    const T inf = std::numeric_limits<T>::infinity();
+    const T u = std::numeric_limits<T>::epsilon() / 2;
+    const T slack = 2 * (3 * u / (1 - 3 * u));
+    V tn = V{} - inf, tf = V{} + inf;
+    for (int k = 0; k < 3; ++k) {
+      const V l = V{} + lo[k], h = V{} + hi[k];
+      V nearSide = pos[k] != 0 ? l : h, farSide = pos[k] != 0 ? h : l;
+      if (padded) {
+        const V padNear = pos[k] != 0 ? -pad[k] : pad[k];
+        nearSide = nearSide + padNear;
+        farSide = farSide - padNear;
+      }
+      const V t0 = (nearSide - o[k]) * inv[k], t1 = (farSide - o[k]) * inv[k];
+      tn = tn > t0 ? tn : t0;
+      tf = tf < t1 ? tf : t1;
+    }
+    const V an = tn > -tn ? tn : -tn, af = tf > -tf ? tf : -tf;
+    const V m = an > af ? an : af;
+    const V w = V(I(slack * m) & I(m < inf));
+    tNear = tn - w;
+    tFar = tf + w;
+    return bits((tNear <= tFar) & (tFar >= wlo));
+  }
+
+  // Bit l of the result: lane l of a comparison's result.
+  [[gnu::always_inline]] static uint32_t bits(I lanes) {
+#if defined(__clang__) && __clang_major__ >= 18 // (vectors of bool)
+    typedef bool B __attribute__((ext_vector_type(W)));
+    const B b = __builtin_convertvector(lanes, B);
+    if constexpr (W <= 8) {
+      uint8_t m;
+      __builtin_memcpy(&m, &b, 1);
+      return m & ((1u << W) - 1);
+    } else if constexpr (W <= 16) {
+      uint16_t m;
+      __builtin_memcpy(&m, &b, 2);
+      return m;
+    } else {
+      uint32_t m;
+      __builtin_memcpy(&m, &b, 4);
+      return m;
+    }
+#else
+    uint32_t mask = 0;
+    for (int l = 0; l < W; ++l)
+      mask |= uint32_t(lanes[l] & 1) << l;
+    return mask;
+#endif
+  }
+};
+
+template <class T, int W> struct PacketEntry {
+  typename PacketLines<T, W>::V tNear; // by lane; read only for lanes in `lanes`
+  int32_t node;                        // >= 0: a BVH node; < 0: item -node - 1
+  uint32_t lanes;
+};
+
+// Room in the packet walk, per packet: its stack, the entries put aside, and
+// each lane's merged spans. A lane that needs more (a line that meets
+// unusually many children) is left to tableFirst(), which has room for any.
+constexpr int32_t kPacketStack = 64, kPacketAside = 32, kPacketSpans = 16;
+
+template <class T, int32_t Kind, int W>
+void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T *tOut, int32_t *tagOut,
+                      int32_t *enteringOut, void *scratch) {
+  using Lines = PacketLines<T, W>;
+  using V = typename Lines::V;
+  using Entry = PacketEntry<T, W>;
+  const T inf = std::numeric_limits<T>::infinity();
+
+  // Each lane's line: in the world (its children's spans) and where the
+  // boxes are (the frame, if any).
+  T o[W][3], d[W][3];
+  for (int l = 0; l < W; ++l)
+    for (int k = 0; k < 3; ++k) {
+      o[l][k] = rays[k * W + l];
+      d[l][k] = rays[(3 + k) * W + l];
+    }
+  Lines lines;
+  uint32_t packet = 0; // lanes walked together; the others by tableFirst()
+  if (!u.frame) {
+    // As LineBoxes forms each lane's line, for all lanes at once.
+    using I = typename Lines::I;
+    I general = I{};
+    for (int k = 0; k < 3; ++k) {
+      V dk;
+      std::memcpy(&lines.o[k], rays + k * W, sizeof(V));
+      std::memcpy(&dk, rays + (3 + k) * W, sizeof(V));
+      lines.inv[k] = T(1) / dk;
+      lines.pad[k] = V{};
+      lines.pos[k] = dk > 0;
+      const V a = lines.inv[k] > -lines.inv[k] ? lines.inv[k] : -lines.inv[k];
+      general = general | (dk == 0) | !(a < inf);
+    }
+    packet = ~Lines::bits(general) & (W == 32 ? ~0u : (1u << W) - 1);
+  } else {
+    for (int l = 0; l < W; ++l) {
+      T fo[3], fd[3], finv[3], pad[3];
+      mapLineToFrame(u.frame->r, u.frame->abs, u.frame->c, u.frame->h1, o[l], d[l], fo, fd, finv, pad);
+      LineBoxes<T> line(fo, fd, finv);
+      line.widen(pad);
+      bool general = line.general;
+      for (int k = 0; k < 3; ++k)
+        general = general || !(pad[k] < inf);
+      lines.set(l, line);
+      packet |= uint32_t(!general) << l;
+    }
+  }
+  const T wlo = tmin - 2 * tolerance(tmin, extent);
+  // Lines that part soon share few boxes, and a walk for all of them costs
+  // more than one per lane: packets whose lines are not within about 18
+  // degrees and an eighth of the scene's extent of the first one (camera
+  // and shadow rays of neighbouring pixels are) go lane by lane.
+  if (packet) {
+    const int f = __builtin_ctz(packet);
+    V dot = V{}, dd = V{}, apart = V{};
+    for (int k = 0; k < 3; ++k) {
+      V ok, dk;
+      std::memcpy(&ok, rays + k * W, sizeof(V));
+      std::memcpy(&dk, rays + (3 + k) * W, sizeof(V));
+      dot += dk * d[f][k];
+      dd += dk * dk;
+      const V gap = ok - o[f][k];
+      apart = apart > gap ? apart : gap;
+      apart = apart > -gap ? apart : -gap;
+    }
+    const T d0 = d[f][0] * d[f][0] + d[f][1] * d[f][1] + d[f][2] * d[f][2];
+    const uint32_t close = Lines::bits((dot > 0) & (dot * dot >= T(0.9) * dd * d0) & (apart <= extent / 8));
+    if ((close & packet) != packet)
+      packet = 0;
+  }
+
+  // Each lane's merged spans (ping-pong) and its crossing so far.
+  Span<T> spans[W][2][kPacketSpans];
+  Span<T> *acc[W], *tmp[W];
+  int32_t accN[W];
+  V best = V{} + inf;
+  for (int l = 0; l < W; ++l) {
+    acc[l] = spans[l][0];
+    tmp[l] = spans[l][1];
+    accN[l] = 0;
+  }
+  uint32_t found = 0; // lanes with a finite crossing so far
+  // Lanes walked here: packet, less those that run out of room.
+  uint32_t walking = tableStackEntries(u.depth) + 1 <= size_t(kPacketStack) ? packet : 0;
+
+  // The lanes of `lanes` for which an entry met at tNear lies past the
+  // crossing: tableWalk's pruned(), lane by lane (the same operations:
+  // tolerance(max(|best|, |tNear|), extent)).
+  auto prunedLanes = [&](uint32_t lanes, const V &tNear) CSGC_INLINE {
+    if (!(lanes & found))
+      return 0u;
+    const V ab = best > -best ? best : -best, at = tNear > -tNear ? tNear : -tNear;
+    const V big = ab > at ? ab : at;
+    const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (big > extent ? big : V{} + extent);
+    return lanes & found & Lines::bits((tNear > best) & (tNear - best > 2 * tol));
+  };
+  // tableWalk's visitItem() for lane l.
+  auto visitItem = [&](int l, int32_t k) CSGC_INLINE {
+    Span<T> s;
+    bool met;
+    if constexpr (Kind == kTableSpheres)
+      met = detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o[l], d[l], extent, s);
+    else
+      met = detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o[l], d[l], extent, s);
+    if (!met)
+      return;
+    if (accN[l] + 1 > kPacketSpans) {
+      walking &= ~(1u << l);
+      return;
+    }
+    accN[l] = spanUnion<T>(acc[l], accN[l], &s, 1, tmp[l], extent);
+    std::swap(acc[l], tmp[l]);
+    int32_t tag, entering;
+    best[l] = firstCrossing<T>(acc[l], accN[l], tmin, extent, &tag, &entering);
+    found = (found & ~(1u << l)) | uint32_t(best[l] < inf) << l;
+  };
+
+  Entry stack[kPacketStack], aside[kPacketAside];
+  int32_t top = 0, asideN = 0;
+  if (walking && u.nodeCount > 0) {
+    V tn, tf;
+    const uint32_t met = lines.intervals(u.box, u.box + 3, wlo, tn, tf) & walking;
+    if (met) {
+      stack[top].node = 0;
+      stack[top].lanes = met;
+      stack[top++].tNear = tn;
+    }
+  }
+  for (;;) {
+    if (top == 0) {
+      // An entry put aside, for the lanes whose crossing moved past it.
+      for (int32_t a = 0; a < asideN && top == 0;) {
+        Entry &e = aside[a];
+        e.lanes &= walking;
+        const uint32_t back = e.lanes & ~prunedLanes(e.lanes, e.tNear);
+        if (back) {
+          stack[top] = e;
+          stack[top++].lanes = back;
+          e.lanes &= ~back;
+        }
+        if (e.lanes == 0)
+          e = aside[--asideN];
+        else
+          ++a;
+      }
+      if (top == 0)
+        break;
+    }
+    const Entry e = stack[--top];
+    const uint32_t lanes = e.lanes & walking;
+    const uint32_t past = prunedLanes(lanes, e.tNear), live = lanes & ~past;
+    if (past) {
+      if (asideN == kPacketAside) {
+        walking &= ~past;
+      } else {
+        aside[asideN] = e;
+        aside[asideN++].lanes = past;
+      }
+    }
+    if (!live)
+      continue;
+    if (e.node < 0) {
+      for (uint32_t m = live; m; m &= m - 1)
+        visitItem(__builtin_ctz(m), -e.node - 1);
+      continue;
+    }
+    // The children the live lanes meet, nearest (by the first of those
+    // lanes: the order does not change the answers) popped first.
+    const TableNode<T> &n = u.nodes[e.node];
+    Entry next[kTableArity];
+    T key[kTableArity];
+    int met = 0;
+    for (int j = 0; j < n.count; ++j) {
+      const T lo[3] = {n.boxes.lo[0][j], n.boxes.lo[1][j], n.boxes.lo[2][j]};
+      const T hi[3] = {n.boxes.hi[0][j], n.boxes.hi[1][j], n.boxes.hi[2][j]};
+      V tn, tf;
+      const uint32_t in = lines.intervals(lo, hi, wlo, tn, tf) & live;
+      if (!in)
+        continue;
+      const T nearest = tn[__builtin_ctz(in)];
+      int at = met++; // insertion by decreasing key: the nearest last, popped first
+      while (at > 0 && key[at - 1] < nearest) {
+        next[at] = next[at - 1];
+        key[at] = key[at - 1];
+        --at;
+      }
+      next[at].node = n.child[j];
+      next[at].lanes = in;
+      next[at].tNear = tn;
+      key[at] = nearest;
+    }
+    // (The stack has room for what a walk of the tree's depth pushes, plus
+    // the entry taken back.)
+    for (int j = 0; j < met; ++j)
+      stack[top++] = next[j];
+  }
+  for (int l = 0; l < W; ++l) {
+    if (!(walking >> l & 1)) {
+      tOut[l] = tableFirst<T, Kind>(u, o[l], d[l], tmin, extent, &tagOut[l], &enteringOut[l], scratch);
+    } else if (accN[l] == 0) {
+      tOut[l] = inf;
+      tagOut[l] = -1;
+      enteringOut[l] = 0;
+    } else {
+      tOut[l] = firstCrossing<T>(acc[l], accN[l], tmin, extent, &tagOut[l], &enteringOut[l]);
+    }
+  }
+}
+
+} // namespace csgc::kernels
