@@ -14,6 +14,9 @@
 // compiler/jit/tables.h): its compile time (IR -> a callable phi f32) and
 // rate, and on how many rays its t is not the interpreter's bit for bit; or
 // jit=refused (the reason on stderr) when the JIT does not take the scene.
+// Then packets, as a renderer traces: the JIT's phi_packet f32 over runs of
+// W neighbouring pixels of a row (W its packet width), and with --embree
+// Embree's rtcIntersect16 over runs of 16, with the same checks.
 // Last, the malloc it ran on.
 #include "compiler/interp/interpreter.h"
 #ifdef CSGC_SCALE_JIT
@@ -172,6 +175,32 @@ int main(int argc, char **argv) {
         differ += !(tj[i] == ts[i]);
       std::printf(" jit_compile_s=%.4f jit_trace_s=%.4f jit_mrays_s=%.3f jit_differ=%zu", seconds(j0, j1), jitS,
                   rays / jitS / 1e6, differ);
+      // Packets: W neighbouring pixels of a row at a time (SoA rays).
+      const int W = tab.packet_width_f32;
+      if (W > 0 && size % W == 0) {
+        auto row = [&](int y) {
+          std::vector<float> soa(6 * static_cast<size_t>(W));
+          for (int x0 = 0; x0 < size; x0 += W) {
+            for (int l = 0; l < W; ++l) {
+              float o[3], d[3];
+              cam.ray(x0 + l, y, o, d);
+              for (int k = 0; k < 3; ++k) {
+                soa[k * W + l] = o[k];
+                soa[(3 + k) * W + l] = d[k];
+              }
+            }
+            tab.phi_packet_f32(tab.self, soa.data(), 0.0f, &tj[static_cast<size_t>(y) * size + x0]);
+          }
+        };
+        row(0); // the packet entry points compile on their first call
+        std::fill(tj.begin(), tj.end(), 0.0f);
+        double packetS = overRows(size, threads, row);
+        size_t packetDiffer = 0;
+        for (size_t i = 0; i < ts.size(); ++i)
+          packetDiffer += !(tj[i] == ts[i]);
+        std::printf(" jit_packet_width=%d jit_packet_mrays_s=%.3f jit_packet_differ=%zu", W, rays / packetS / 1e6,
+                    packetDiffer);
+      }
     }
   }
 #else
@@ -219,14 +248,51 @@ int main(int argc, char **argv) {
             rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity() : rh.ray.tfar;
       }
     });
-    size_t disagree = 0;
-    for (size_t i = 0; i < ts.size(); ++i) {
-      bool a = std::isfinite(ts[i]), b = std::isfinite(te[i]);
-      if (a != b || (a && std::fabs(ts[i] - te[i]) > 1e-4f * std::max(1.0f, std::fabs(ts[i]))))
-        ++disagree;
+    auto disagreements = [&] {
+      size_t n = 0;
+      for (size_t i = 0; i < ts.size(); ++i) {
+        bool a = std::isfinite(ts[i]), b = std::isfinite(te[i]);
+        if (a != b || (a && std::fabs(ts[i] - te[i]) > 1e-4f * std::max(1.0f, std::fabs(ts[i]))))
+          ++n;
+      }
+      return n;
+    };
+    const size_t disagree = disagreements();
+    std::printf(" embree_build_s=%.4f embree_trace_s=%.4f embree_mrays_s=%.3f disagree=%zu", seconds(e0, e1),
+                embreeS, rays / embreeS / 1e6, disagree);
+    // Packets of 16 neighbouring pixels of a row (rtcIntersect16).
+    if (size % 16 == 0) {
+      std::fill(te.begin(), te.end(), 0.0f);
+      double packetS = overRows(size, threads, [&](int y) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        alignas(64) int valid[16];
+        alignas(64) RTCRayHit16 rh;
+        for (int l = 0; l < 16; ++l)
+          valid[l] = -1;
+        for (int x0 = 0; x0 < size; x0 += 16) {
+          for (int l = 0; l < 16; ++l) {
+            float o[3], d[3];
+            cam.ray(x0 + l, y, o, d);
+            rh.ray.org_x[l] = o[0], rh.ray.org_y[l] = o[1], rh.ray.org_z[l] = o[2];
+            rh.ray.dir_x[l] = d[0], rh.ray.dir_y[l] = d[1], rh.ray.dir_z[l] = d[2];
+            rh.ray.tnear[l] = 0;
+            rh.ray.tfar[l] = std::numeric_limits<float>::infinity();
+            rh.ray.mask[l] = ~0u;
+            rh.ray.time[l] = 0;
+            rh.ray.flags[l] = 0;
+            rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+          }
+          rtcIntersect16(valid, sc, &ctx, &rh);
+          for (int l = 0; l < 16; ++l)
+            te[static_cast<size_t>(y) * size + x0 + l] = rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID
+                                                              ? std::numeric_limits<float>::infinity()
+                                                              : rh.ray.tfar[l];
+        }
+      });
+      std::printf(" embree16_mrays_s=%.3f embree16_disagree=%zu", rays / packetS / 1e6, disagreements());
     }
-    std::printf(" embree_build_s=%.4f embree_trace_s=%.4f embree_mrays_s=%.3f disagree=%zu rss_all_mib=%.1f",
-                seconds(e0, e1), embreeS, rays / embreeS / 1e6, disagree, maxRssMiB());
+    std::printf(" rss_all_mib=%.1f", maxRssMiB());
     rtcReleaseScene(sc);
     rtcReleaseDevice(dev);
   }

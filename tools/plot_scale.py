@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """plot_scale.py CURVE.txt OUT.png: tools/scale_table.sh's growth curves.
 
-CURVE.txt has one `N compile_s csgc_mrays embree_mrays jit_mrays` line per
-scene size (jit_mrays "-" where the JIT refused the scene). Left:
-primary-ray rate against N for csgc's interpreter and JIT and Embree 3;
-right: csgc's compile time against N (log-log)."""
+CURVE.txt has one `N compile_s csgc_mrays embree_mrays jit_mrays
+jit_packet_mrays embree16_mrays` line per scene size ("-" where a figure is
+missing: the JIT refused the scene). Left: primary-ray rate against N for
+csgc's interpreter and JIT (one ray at a time and in packets) and Embree 3
+(the same two ways); right: csgc's compile time against N (log-log)."""
 import sys
 
 import matplotlib
@@ -22,6 +23,10 @@ def main():
     if jit:
         a.loglog([p[0] for p in jit], [p[1] for p in jit], "^-", label="csgc (exact CSG, JIT: tables from 8 children)")
     a.loglog(n, [r[3] for r in rows], "s--", label="Embree 3 (spheres only)")
+    for col, style, label in ((5, "v-", "csgc JIT, packets of 16 pixels"), (6, "D--", "Embree 3, rtcIntersect16")):
+        pts = [(r[0], r[col]) for r in rows if len(r) > col and r[col] is not None]
+        if pts:
+            a.loglog([p[0] for p in pts], [p[1] for p in pts], style, label=label)
     a.set_xlabel("spheres N")
     a.set_ylabel("primary rays / s (millions)")
     a.legend()

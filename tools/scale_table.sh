@@ -5,8 +5,10 @@
 #    primary-ray rate against Embree 3 on the same rays (csgc_scale_bench
 #    --embree: 512x512 camera rays framing [-1,1]^3), the interpreter's and,
 #    from csgc_scale_bench_jit --jit, the JIT's phi (its compile time too;
-#    "refused" where the JIT does not take the scene), best of 3 runs each; a Markdown table, and a plot of
-#    the curves (tools/plot_scale.py).
+#    "refused" where the JIT does not take the scene), best of 3 runs each;
+#    then packets as a renderer traces them (runs of neighbouring pixels of
+#    a row): the JIT's phi_packet against Embree's rtcIntersect16. A
+#    Markdown table, and a plot of the curves (tools/plot_scale.py).
 # 2. OpenSCAD's Menger sponge (example024, level 3) and the next level
 #    (-D n=4): leaves, front-end time and `csgc render --stats` trace time at
 #    1024x768, 1 sample, on 1 and THREADS threads (best of 3).
@@ -21,11 +23,11 @@ py=/usr/bin/python3
 "$py" "$here/tools/gen_spheres.py" --all "$work"
 
 field() { sed -n "s/.* $1=\\([^ ]*\\).*/\\1/p"; }
-echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing | JIT packets Mrays/s | Embree 16-ray packets Mrays/s | packets JIT/Embree | JIT packet t differing |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 : >"$work/curve.txt"
 for n in 1 10 100 1000 10000 100000; do
-  best="" bestJit=""
+  best="" bestJit="" bestPacket="" bestE16=""
   for run in 1 2 3; do
     line=$("$build/bench/csgc_scale_bench" "$work/spheres_$n.csg" --embree --threads "$threads")
     line="$line $("$build/bench/csgc_scale_bench_jit" "$work/spheres_$n.csg" --jit --threads "$threads" 2>/dev/null |
@@ -38,7 +40,19 @@ for n in 1 10 100 1000 10000 100000; do
     if [ -n "$jr" ] && { [ -z "$bestJit" ] || awk -v a="$jr" -v b="$(field jit_mrays_s <<<" $bestJit")" 'BEGIN { exit !(a > b) }'; }; then
       bestJit=$line
     fi
+    pr=$(field jit_packet_mrays_s <<<" $line")
+    if [ -n "$pr" ] && { [ -z "$bestPacket" ] || awk -v a="$pr" -v b="$(field jit_packet_mrays_s <<<" $bestPacket")" 'BEGIN { exit !(a > b) }'; }; then
+      bestPacket=$line
+    fi
+    er=$(field embree16_mrays_s <<<" $line")
+    if [ -n "$er" ] && { [ -z "$bestE16" ] || awk -v a="$er" -v b="$(field embree16_mrays_s <<<" $bestE16")" 'BEGIN { exit !(a > b) }'; }; then
+      bestE16=$line
+    fi
   done
+  pr=$(field jit_packet_mrays_s <<<" $bestPacket"); pd=$(field jit_packet_differ <<<" $bestPacket")
+  er=$(field embree16_mrays_s <<<" $bestE16")
+  pr=${pr:--} pd=${pd:--} er=${er:--}
+  pe=$(awk -v a="$pr" -v b="$er" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%.2f", a / b }')
   c=$(field compile_s <<<" $best"); m=$(field rss_mib <<<" $best"); r=$(field mrays_s <<<" $best")
   e=$(field embree_mrays_s <<<" $best"); d=$(field disagree <<<" $best")
   if [ -n "$bestJit" ]; then
@@ -47,8 +61,8 @@ for n in 1 10 100 1000 10000 100000; do
     jc=refused jr=- jd=-
   fi
   top=$(awk -v a="$r" -v b="$jr" 'BEGIN { print (b != "-" && b + 0 > a + 0) ? b : a }')
-  echo "| $n | $c | $m | $r | $jc | $jr | $e | $(awk -v a="$top" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d | $jd |"
-  echo "$n $c $r $e $jr" >>"$work/curve.txt"
+  echo "| $n | $c | $m | $r | $jc | $jr | $e | $(awk -v a="$top" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d | $jd | $pr | $er | $pe | $pd |"
+  echo "$n $c $r $e $jr $pr $er" >>"$work/curve.txt"
 done
 echo
 echo "malloc: $(field malloc <<<" $best")"

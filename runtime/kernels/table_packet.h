@@ -103,6 +103,45 @@ template <class T, int W> struct PacketLines {
   }
 };
 
+// sphereInterval() of the ball (c, r) for every lane's line (o[k], d[k]: the
+// lanes' coordinates) at once, with the same operations lane by lane, so the
+// same roots: bit l of the result set where lane l's line meets the ball.
+template <class T, int W>
+[[gnu::always_inline]] inline uint32_t packetSphere(const typename PacketLines<T, W>::V o[3],
+                                                    const typename PacketLines<T, W>::V d[3], T cx, T cy, T cz, T r,
+                                                    typename PacketLines<T, W>::V &t0,
+                                                    typename PacketLines<T, W>::V &t1) {
+  using Lines = PacketLines<T, W>;
+  using V = typename Lines::V;
+  using I = typename Lines::I;
+  using Int = typename Lines::Int;
+  const V f0 = o[0] - cx, f1 = o[1] - cy, f2 = o[2] - cz;
+  const V dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  const V b = f0 * d[0] + f1 * d[1] + f2 * d[2];
+  const V k = b / dd;
+  const V g0 = f0 - k * d[0], g1 = f1 - k * d[1], g2 = f2 - k * d[2];
+  const V disc = r * r - (g0 * g0 + g1 * g1 + g2 * g2);
+  const I met = disc >= 0;
+  const V c = (f0 * f0 + f1 * f1 + f2 * f2) - r * r;
+  const V term = dd * disc;
+  V root;
+#if defined(__clang__) && __clang_major__ >= 18
+  root = __builtin_elementwise_sqrt(term);
+#else
+  for (int l = 0; l < W; ++l)
+    root[l] = std::sqrt(term[l]);
+#endif
+  // detail::stableRoots: q = -(b + copysign(root, b)); a double root at 0
+  // where q is 0.
+  const I sign = I{} + Int(Int(1) << (8 * sizeof(T) - 1));
+  const V q = -(b + V((I(root) & ~sign) | (I(b) & sign)));
+  const V r0 = c / q, r1 = q / dd;
+  const I zero = q == 0;
+  t0 = zero != 0 ? V{} : (r0 < r1 ? r0 : r1);
+  t1 = zero != 0 ? V{} : (r0 > r1 ? r0 : r1);
+  return Lines::bits(met);
+}
+
 template <class T, int W> struct PacketEntry {
   typename PacketLines<T, W>::V tNear; // by lane; read only for lanes in `lanes`
   int32_t node;                        // >= 0: a BVH node; < 0: item -node - 1
@@ -130,6 +169,11 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
       o[l][k] = rays[k * W + l];
       d[l][k] = rays[(3 + k) * W + l];
     }
+  V wo[3], wd[3]; // the same lines, lane by lane in vectors
+  for (int k = 0; k < 3; ++k) {
+    std::memcpy(&wo[k], rays + k * W, sizeof(V));
+    std::memcpy(&wd[k], rays + (3 + k) * W, sizeof(V));
+  }
   Lines lines;
   uint32_t packet = 0; // lanes walked together; the others by tableFirst()
   if (!u.frame) {
@@ -209,16 +253,8 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (big > extent ? big : V{} + extent);
     return lanes & found & Lines::bits((tNear > best) & (tNear - best > 2 * tol));
   };
-  // tableWalk's visitItem() for lane l.
-  auto visitItem = [&](int l, int32_t k) CSGC_INLINE {
-    Span<T> s;
-    bool met;
-    if constexpr (Kind == kTableSpheres)
-      met = detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o[l], d[l], extent, s);
-    else
-      met = detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o[l], d[l], extent, s);
-    if (!met)
-      return;
+  // tableWalk's visitItem() for lane l, once its span s is known.
+  auto merge = [&](int l, const Span<T> &s) CSGC_INLINE {
     if (accN[l] + 1 > kPacketSpans) {
       walking &= ~(1u << l);
       return;
@@ -274,9 +310,28 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
     if (!live)
       continue;
-    if (e.node < 0) {
-      for (uint32_t m = live; m; m &= m - 1)
-        visitItem(__builtin_ctz(m), -e.node - 1);
+    if (e.node < 0) { // an item: its span for each live lane (detail::sphereSpan, polySpan)
+      const int32_t k = -e.node - 1;
+      if constexpr (Kind == kTableSpheres) {
+        const TableSphere<T> &ball = static_cast<const TableSphere<T> *>(u.items)[k];
+        V t0, t1;
+        const uint32_t met = packetSphere<T, W>(wo, wd, ball.c[0], ball.c[1], ball.c[2], ball.r, t0, t1) & live;
+        for (uint32_t m = met; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          Span<T> s;
+          convexBegin(s);
+          convexAdd(s, t0[l], t1[l], 2 * (u.firstPart + ball.part));
+          if (convexEnd(s, extent))
+            merge(l, s);
+        }
+      } else {
+        for (uint32_t m = live; m; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          Span<T> s;
+          if (detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o[l], d[l], extent, s))
+            merge(l, s);
+        }
+      }
       continue;
     }
     // The children the live lanes meet, nearest (by the first of those

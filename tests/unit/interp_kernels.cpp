@@ -405,6 +405,68 @@ TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's ans
   CHECK(differing == 0);
 }
 
+TEMPLATE_TEST_CASE("kernels: a packet's ball test gives sphereInterval's roots lane by lane", "[kernels]", float,
+                   double) {
+  // packetSphere (table_packet.h) against sphereInterval, bit for bit:
+  // random lines, lines through the centre, tangent and nearly tangent, and
+  // lines with zero direction components, into balls of several sizes.
+  using T = TestType;
+  constexpr int W = 16 / (sizeof(T) / 4);
+  using V = typename PacketLines<T, W>::V;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2, 2);
+  int checked = 0, differing = 0, hits = 0;
+  for (int p = 0; p < 3000; ++p) {
+    const T c[3] = {T(u(rng)), T(u(rng)), T(u(rng))}, r = T(std::fabs(u(rng)) / 2 + 1e-3);
+    V o[3], d[3];
+    for (int l = 0; l < W; ++l) {
+      T lo[3], ld[3];
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = T(u(rng));
+        ld[k] = T(u(rng));
+      }
+      switch ((p + l) % 6) {
+      case 1: // through the centre
+        for (int k = 0; k < 3; ++k)
+          ld[k] = c[k] - lo[k];
+        break;
+      case 2: // tangent: offset by r from the centre, across
+        lo[0] = c[0] + r, lo[1] = c[1] - 3, lo[2] = c[2];
+        ld[0] = 0, ld[1] = 1, ld[2] = 0;
+        break;
+      case 3: // a zero direction component
+        ld[l % 3] = 0;
+        break;
+      case 4: // the origin at the centre
+        for (int k = 0; k < 3; ++k)
+          lo[k] = c[k];
+        break;
+      default:
+        break;
+      }
+      for (int k = 0; k < 3; ++k) {
+        o[k][l] = lo[k];
+        d[k][l] = ld[k];
+      }
+    }
+    V t0, t1;
+    const uint32_t mask = packetSphere<T, W>(o, d, c[0], c[1], c[2], r, t0, t1);
+    for (int l = 0; l < W; ++l) {
+      const T lo[3] = {o[0][l], o[1][l], o[2][l]}, ld[3] = {d[0][l], d[1][l], d[2][l]};
+      T a = 0, b = 0;
+      const bool met = sphereInterval<T>(lo, ld, c[0], c[1], c[2], r, a, b);
+      ++checked;
+      hits += met;
+      if (met != bool(mask >> l & 1) || (met && (!(a == t0[l]) || !(b == t1[l]) ||
+                                                 std::signbit(a) != std::signbit(t0[l]))))
+        ++differing;
+    }
+  }
+  CHECK(checked > 20000);
+  CHECK(hits > checked / 4);
+  CHECK(differing == 0);
+}
+
 TEMPLATE_TEST_CASE("kernels: a slab's second plane from the first one's dot products", "[kernels]", float, double) {
   // For -n, halfSpaceInterval's dot products are exactly -(n.d) and s' + n.o
   // (no contraction): the interpreter forms them once per slab.
