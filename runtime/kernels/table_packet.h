@@ -4,7 +4,8 @@
 // union's wide BVH once for all W lanes instead of once per lane: a node's
 // four child boxes are tested against every lane at once (vectors of W
 // lanes, the same operations lane by lane as wideIntervals(), so the same
-// intervals), a child is visited by the lanes whose lines meet its box, and
+// intervals), a child is visited by the lanes whose lines meet its box (a
+// ball by all of them at once: packetSphere(), sphereInterval()'s roots), and
 // the children are taken nearest first (by the first lane that meets them).
 // Each lane keeps its own merged spans and crossing and its own pruning: a
 // node or item is put aside for the lanes whose crossing it starts past (by
