@@ -112,10 +112,11 @@ public:
     auto want = [&](int i) { return (opt.entries >> i) & 1u; };
     const bool packets = want(3) || want(4);
     // With a union of kPacketTableMinItems or more as tables, the packet
-    // entry points run the scalar evaluation per lane (below that they walk
-    // its BVH unrolled); a scene that is one table union finds first
-    // crossings without eval (kernels::tableFirst, kernels::tableCrossings), in
-    // buffers that do not grow with the union.
+    // entry points walk its tables (below that, its BVH unrolled): once for
+    // all lanes where it is the scene (kernels::tablePacketFirst), else by
+    // the scalar evaluation per lane. A scene that is one table union needs
+    // no eval at all: its walks (kernels::tableFirst, tableCrossings,
+    // tablePacketFirst) keep buffers that do not grow with the union.
     const bool rootTable = S.root >= 0 && tableOf[S.root];
     const bool needsEval = !rootTable && (want(0) || want(1) || want(2) || (packets && packetTables));
     Function *eval = needsEval ? emitEval() : nullptr;

@@ -161,6 +161,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
   using V = typename Lines::V;
   using Entry = PacketEntry<T, W>;
   const T inf = std::numeric_limits<T>::infinity();
+  const uint32_t all = W == 32 ? ~0u : (1u << W) - 1;
 
   // Each lane's line: in the world (its children's spans) and where the
   // boxes are (the frame, if any).
@@ -175,6 +176,26 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     std::memcpy(&wo[k], rays + k * W, sizeof(V));
     std::memcpy(&wd[k], rays + (3 + k) * W, sizeof(V));
   }
+  // Lines that part soon share few boxes, and a walk for all of them costs
+  // more than one per lane: packets whose lines are not within about 18
+  // degrees and an eighth of the scene's extent of the first one (camera
+  // and shadow rays of neighbouring pixels are) go lane by lane.
+  {
+    V dot = V{}, dd = V{}, apart = V{};
+    for (int k = 0; k < 3; ++k) {
+      dot += wd[k] * d[0][k];
+      dd += wd[k] * wd[k];
+      const V gap = wo[k] - o[0][k];
+      apart = apart > gap ? apart : gap;
+      apart = apart > -gap ? apart : -gap;
+    }
+    const T d0 = d[0][0] * d[0][0] + d[0][1] * d[0][1] + d[0][2] * d[0][2];
+    if (Lines::bits((dot > 0) & (dot * dot >= T(0.9) * dd * d0) & (apart <= extent / 8)) != all) {
+      for (int l = 0; l < W; ++l)
+        tOut[l] = tableFirst<T, Kind>(u, o[l], d[l], tmin, extent, &tagOut[l], &enteringOut[l], scratch);
+      return;
+    }
+  }
   Lines lines;
   uint32_t packet = 0; // lanes walked together; the others by tableFirst()
   if (!u.frame) {
@@ -182,16 +203,14 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     using I = typename Lines::I;
     I general = I{};
     for (int k = 0; k < 3; ++k) {
-      V dk;
-      std::memcpy(&lines.o[k], rays + k * W, sizeof(V));
-      std::memcpy(&dk, rays + (3 + k) * W, sizeof(V));
-      lines.inv[k] = T(1) / dk;
+      lines.o[k] = wo[k];
+      lines.inv[k] = T(1) / wd[k];
       lines.pad[k] = V{};
-      lines.pos[k] = dk > 0;
+      lines.pos[k] = wd[k] > 0;
       const V a = lines.inv[k] > -lines.inv[k] ? lines.inv[k] : -lines.inv[k];
-      general = general | (dk == 0) | !(a < inf);
+      general = general | (wd[k] == 0) | !(a < inf);
     }
-    packet = ~Lines::bits(general) & (W == 32 ? ~0u : (1u << W) - 1);
+    packet = ~Lines::bits(general) & all;
   } else {
     for (int l = 0; l < W; ++l) {
       T fo[3], fd[3], finv[3], pad[3];
@@ -206,28 +225,6 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
   }
   const T wlo = tmin - 2 * tolerance(tmin, extent);
-  // Lines that part soon share few boxes, and a walk for all of them costs
-  // more than one per lane: packets whose lines are not within about 18
-  // degrees and an eighth of the scene's extent of the first one (camera
-  // and shadow rays of neighbouring pixels are) go lane by lane.
-  if (packet) {
-    const int f = __builtin_ctz(packet);
-    V dot = V{}, dd = V{}, apart = V{};
-    for (int k = 0; k < 3; ++k) {
-      V ok, dk;
-      std::memcpy(&ok, rays + k * W, sizeof(V));
-      std::memcpy(&dk, rays + (3 + k) * W, sizeof(V));
-      dot += dk * d[f][k];
-      dd += dk * dk;
-      const V gap = ok - o[f][k];
-      apart = apart > gap ? apart : gap;
-      apart = apart > -gap ? apart : -gap;
-    }
-    const T d0 = d[f][0] * d[f][0] + d[f][1] * d[f][1] + d[f][2] * d[f][2];
-    const uint32_t close = Lines::bits((dot > 0) & (dot * dot >= T(0.9) * dd * d0) & (apart <= extent / 8));
-    if ((close & packet) != packet)
-      packet = 0;
-  }
 
   // Each lane's merged spans (ping-pong) and its crossing so far.
   Span<T> spans[W][2][kPacketSpans];

@@ -140,6 +140,15 @@ template <class T>
   return convexEnd(s, extent);
 }
 
+// The union of the n spans a walk gathered unmerged (reordered in place),
+// into out (room for n): sorted by start, merged in one regularizing pass.
+template <class T> int32_t mergeGathered(Span<T> *s, int32_t n, Span<T> *out, T extent) {
+  std::sort(s, s + n, [](const Span<T> &x, const Span<T> &y) {
+    return x.t0 < y.t0 || (x.t0 == y.t0 && x.tag0 < y.tag0);
+  });
+  return spanUnion<T>(s, n, nullptr, 0, out, extent);
+}
+
 } // namespace detail
 
 // Where a walk keeps the spans it merges or gathers (acc and tmp, room for
@@ -297,11 +306,7 @@ int32_t tableUnion(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, b
     std::copy(b.acc, b.acc + n, out);
     return n;
   }
-  // Sorted by start, merged in one regularizing pass.
-  std::sort(b.acc, b.acc + n, [](const Span<T> &x, const Span<T> &y) {
-    return x.t0 < y.t0 || (x.t0 == y.t0 && x.tag0 < y.tag0);
-  });
-  return spanUnion<T>(b.acc, n, nullptr, 0, out, extent);
+  return detail::mergeGathered(b.acc, n, out, extent);
 }
 
 // A scene that is one table union: its first crossing at or after tmin
@@ -359,12 +364,7 @@ int32_t tableCrossings(const TableUnion<T> &u, const T o[3], const T d[3], T tmi
   int32_t n = 0;
   if (!tableWalk<T, Kind>(u, o, d, tmin, false, -inf, inf, extent, stack, b, n))
     return -1;
-  // As tableUnion(): sorted by start, merged in one regularizing pass (into
-  // tmp, which has acc's room).
-  std::sort(b.acc, b.acc + n, [](const Span<T> &x, const Span<T> &y) {
-    return x.t0 < y.t0 || (x.t0 == y.t0 && x.tag0 < y.tag0);
-  });
-  const int32_t merged = spanUnion<T>(b.acc, n, nullptr, 0, b.tmp, extent);
+  const int32_t merged = detail::mergeGathered(b.acc, n, b.tmp, extent); // (tmp has acc's room)
   int32_t count = 0;
   forEachCrossing<T>(b.tmp, merged, tmin, extent, [&](T t, int32_t tag, int32_t entering) {
     if (count < cap)
