@@ -408,8 +408,9 @@ TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's ans
 TEMPLATE_TEST_CASE("kernels: a packet's ball test gives sphereInterval's roots lane by lane", "[kernels]", float,
                    double) {
   // packetSphere (table_packet.h) against sphereInterval, bit for bit:
-  // random lines, lines through the centre, tangent and nearly tangent, and
-  // lines with zero direction components, into balls of several sizes.
+  // random lines, lines through the centre, tangent (from the tangent point
+  // too: a double root at 0), and lines with zero direction components, into
+  // balls of several sizes.
   using T = TestType;
   constexpr int W = 16 / (sizeof(T) / 4);
   using V = typename PacketLines<T, W>::V;
@@ -425,7 +426,11 @@ TEMPLATE_TEST_CASE("kernels: a packet's ball test gives sphereInterval's roots l
         lo[k] = T(u(rng));
         ld[k] = T(u(rng));
       }
-      switch ((p + l) % 6) {
+      switch ((p + l) % 7) {
+      case 5: // from the tangent point along the tangent: a double root at 0
+        lo[0] = c[0] + r, lo[1] = c[1], lo[2] = c[2];
+        ld[0] = 0, ld[1] = T(u(rng)), ld[2] = 0;
+        break;
       case 1: // through the centre
         for (int k = 0; k < 3; ++k)
           ld[k] = c[k] - lo[k];
