@@ -19,6 +19,10 @@ foreach(contract off fast)
             -fno-math-errno -fno-exceptions -fno-rtti -fno-stack-protector
             # scalar IR: the JIT vectorizes the scene code itself (packets)
             -fno-slp-vectorize -fno-vectorize
+            # (vector arguments of always-inlined helpers: no ABI is crossed;
+            # span_packet.h's loops unroll in the JIT, where their trip
+            # counts are constants, not here)
+            -Wno-psabi -Wno-pass-failed
             -I${PROJECT_SOURCE_DIR}
             -MD -MF ${bc}.d ${bitcode_source} -o ${bc}
     DEPENDS ${bitcode_source} ${kernel_headers}

@@ -4,7 +4,8 @@
 // and tiered), and
 // rays per second of phi: JIT f64 vs interpreter f64, JIT packet f32 vs JIT
 // scalar f32 (best of 5 runs each). Rays start on a sphere around the scene
-// and aim at its middle.
+// and aim at its middle; packets and scalar f32 also on a camera's rays
+// (neighbouring pixels in a packet, as a renderer traces them).
 #include "compiler/interp/interp_backend.h"
 #include "compiler/jit/jit.h"
 #include "compiler/pipeline/pipeline.h"
@@ -104,8 +105,9 @@ int main(int argc, char **argv) {
       rays[6 * i + 3 + k] = -o[k] / len + 0.2 * g(rng);
     }
   }
-  // Best of 5 timed runs (a shared machine's noise only ever slows a run).
-  auto rate = [&](auto &&body) {
+  // Best of 5 timed runs of `rays` rays (a shared machine's noise only ever
+  // slows a run).
+  auto rateOver = [&](int rays, auto &&body) {
     body(); // warm up: the JIT compiles each entry point on its first call
     double best = 0;
     for (int run = 0; run < 5; ++run) {
@@ -114,10 +116,11 @@ int main(int argc, char **argv) {
       double s = seconds(a, Clock::now());
       if (sum == 42.4242)
         std::printf("!");
-      best = std::max(best, count / s);
+      best = std::max(best, rays / s);
     }
     return best;
   };
+  auto rate = [&](auto &&body) { return rateOver(count, body); };
   auto scalar64 = [&](const csgc_scene &s) {
     return rate([&] {
       double sum = 0;
@@ -176,5 +179,57 @@ int main(int argc, char **argv) {
   double js = scalar32(sj), jp = packet32(sj);
   std::printf("phi f32: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", js / 1e6, W, jp / 1e6,
               jp / js);
+  // The rays a renderer traces in packets: a camera's, W neighbouring
+  // pixels of a row per packet (512 x 512, from 2 extents away on a
+  // diagonal towards the origin, a field of view of twice the extent there).
+  {
+    const int side = 512;
+    const double eye[3] = {0.6 * r, -0.7 * r, 0.4 * r};
+    double w[3], len = std::sqrt(eye[0] * eye[0] + eye[1] * eye[1] + eye[2] * eye[2]);
+    for (int k = 0; k < 3; ++k)
+      w[k] = -eye[k] / len;
+    double u[3] = {-w[1], w[0], 0}, ul = std::sqrt(u[0] * u[0] + u[1] * u[1]);
+    for (double &c : u)
+      c /= ul;
+    const double v[3] = {w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]};
+    const int cameraCount = side * side - side * side % W;
+    std::vector<float> cam(6 * static_cast<size_t>(cameraCount)), camSoa(cam.size());
+    for (int i = 0; i < cameraCount; ++i) {
+      const double x = ((i % side + 0.5) / side * 2 - 1) * 0.5, y = ((i / side + 0.5) / side * 2 - 1) * 0.5;
+      double d[3], dl = 0;
+      for (int k = 0; k < 3; ++k) {
+        d[k] = w[k] + x * u[k] + y * v[k];
+        dl += d[k] * d[k];
+      }
+      for (int k = 0; k < 3; ++k) {
+        cam[6 * i + k] = float(eye[k]);
+        cam[6 * i + 3 + k] = float(d[k] / std::sqrt(dl));
+      }
+    }
+    for (int p = 0; p < cameraCount; p += W)
+      for (int l = 0; l < W; ++l)
+        for (int k = 0; k < 6; ++k)
+          camSoa[6 * p + k * W + l] = cam[6 * (p + l) + k];
+    const double cs = rateOver(cameraCount, [&] {
+      double sum = 0;
+      for (int i = 0; i < cameraCount; ++i) {
+        float t = sj.phi_f32(sj.self, &cam[6 * i], &cam[6 * i + 3], 0);
+        sum += std::isinf(t) ? 0 : t;
+      }
+      return sum;
+    });
+    const double cp = rateOver(cameraCount, [&] {
+      double sum = 0;
+      std::vector<float> t(W);
+      for (int p = 0; p < cameraCount; p += W) {
+        sj.phi_packet_f32(sj.self, &camSoa[6 * p], 0, t.data());
+        for (float x : t)
+          sum += std::isinf(x) ? 0 : x;
+      }
+      return sum;
+    });
+    std::printf("phi f32, camera rays: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", cs / 1e6,
+                W, cp / 1e6, cp / cs);
+  }
   return 0;
 }

@@ -51,6 +51,7 @@ struct Kernels {
   Function *tableSpheres, *tablePolys, *tableNormal, *windowedFirst, *tableFirstSpheres, *tableFirstPolys;
   Function *tableCrossingsSpheres, *tableCrossingsPolys;
   Function *tablePacketSpheres, *tablePacketPolys; // for this precision's packet width
+  Function *packetLeaf, *packetUnite, *packetIntersect, *packetSubtract, *packetFirst; // the same
 };
 
 // The most stack one generated function may take for its span buffers
@@ -119,10 +120,13 @@ public:
     // tablePacketFirst) keep buffers that do not grow with the union.
     const bool rootTable = S.root >= 0 && tableOf[S.root];
     const bool needsEval = !rootTable && (want(0) || want(1) || want(2) || (packets && packetTables));
+    // A small scene's packets fold every lane's spans at once (packetNode).
+    packetLists = packets && !packetTables && (S.root < 0 || packetCapOf(S.root) > 0);
     Function *eval = needsEval ? emitEval() : nullptr;
-    Function *evalLane = packets && !packetTables ? emitEvalLane() : nullptr;
-    Function *prepare = evalLane ? emitPreparePacket() : nullptr;
+    Function *evalLane = packets && !packetTables && !packetLists ? emitEvalLane() : nullptr;
+    Function *prepare = evalLane || packetLists ? emitPreparePacket() : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
+    packetFirstFn = packetLists ? emitPacketFirst(prepare) : nullptr;
     Function *phi = want(0) ? emitPhi(eval) : nullptr;
     Function *hit = want(1) ? emitHit(eval, normal) : nullptr;
     Function *crossings = want(2) ? emitCrossings(eval, normal) : nullptr;
@@ -166,6 +170,8 @@ private:
   // Per node: the constant TableUnion of a union emitted as tables (else null).
   std::vector<GlobalVariable *> tableOf;
   bool packetTables = false; // some table union has kPacketTableMinItems children or more
+  bool packetLists = false;  // the packets' booleans run on all lanes at once (packetNode)
+  Function *packetFirstFn = nullptr; // then: every lane's first crossing (emitPacketFirst)
   // A table union below the root: phi and hit evaluate in windows
   // (kernels::windowedFirst) of the span of the root's spine leaf, or of the
   // root's box where there is none (the interpreter's firstCrossing).
@@ -225,9 +231,16 @@ private:
       if (Error e = get(base, *slot))
         return e;
     const std::string w = "_w" + std::to_string(width);
-    if (Error e = get(("table_packet_spheres" + w).c_str(), k.tablePacketSpheres))
-      return e;
-    return get(("table_packet_polys" + w).c_str(), k.tablePacketPolys);
+    std::pair<std::string, Function **> packet[] = {
+        {"table_packet_spheres", &k.tablePacketSpheres}, {"table_packet_polys", &k.tablePacketPolys},
+        {"packet_leaf", &k.packetLeaf},                  {"packet_union", &k.packetUnite},
+        {"packet_intersection", &k.packetIntersect},     {"packet_difference", &k.packetSubtract},
+        {"packet_first", &k.packetFirst},
+    };
+    for (auto &[base, slot] : packet)
+      if (Error e = get((base + w).c_str(), *slot))
+        return e;
+    return Error::success();
   }
 
   Value *real(ir::Real v) { return ConstantFP::get(T, f32 ? toT<float>(v) : toT<double>(v)); }
@@ -1031,6 +1044,8 @@ private:
       countBatch(S.root, nullptr, tests, leaves);
     const int cells = std::max(1, leaves * w);
     batch.masks = stackArray(i32, std::max(1, tests), "masks");
+    if (packetLists) // packetNode reads the words of boxes below one that no lane met
+      B.CreateMemSet(batch.masks, B.getInt8(0), B.getInt64(4 * std::max(1, tests)), MaybeAlign(4));
     batch.t0 = stackArray(T, cells, "leaf.t0");
     batch.t1 = stackArray(T, cells, "leaf.t1");
     batch.tag0 = stackArray(i32, cells, "leaf.tag0");
@@ -1042,6 +1057,8 @@ private:
   // step 1 for a packet (SoA rays, W lanes) into the caller's batch arrays.
   Function *emitPreparePacket() {
     begin(opt.prefix + "_prepare_packet_" + suffix, Type::getVoidTy(C), {ptr, ptr, ptr, ptr, ptr, ptr, ptr}, true);
+    if (packetLists) // its batch arrays then live only inside packet_first
+      F->addFnAttr(Attribute::AlwaysInline);
     Value *rays = F->getArg(0);
     batch = {F->getArg(1), F->getArg(2), F->getArg(3), F->getArg(4), F->getArg(5), F->getArg(6)};
     vw = width;
@@ -1071,6 +1088,224 @@ private:
   Value *evalLaneCall(Function *evalLane, Value *lane, int w, Value *spans) {
     return B.CreateCall(evalLane, {batch.masks, batch.t0, batch.t1, batch.tag0, batch.tag1, batch.count, lane,
                                    int32(w), spans});
+  }
+
+  // --- step 2 for small scenes: every lane's booleans at once ------------------
+  //
+  // Where no union is walked from tables or an unrolled BVH and no node's
+  // span list needs more than kPacketListCap positions, the packet entry
+  // points fold the batch's leaf spans through the packet booleans of
+  // span_packet.h (every lane at once, each lane's result the scalar
+  // kernel's) in node()'s order, and take every lane's first crossing at
+  // once, instead of eval_lane and firstCrossing lane by lane. A lane
+  // outside a tested box gets no span from the leaves below it (the word
+  // of the innermost box holds the lanes that met every box above), which
+  // empties what they make, as eval_lane's skipped subtree does.
+  // All of it is one function, packet_first, that phi_packet and
+  // hit_packet call; prepare_packet is inlined into it, so the batch arrays
+  // and the lists become registers.
+
+  // The packet booleans' code grows with the square of their capacity (a
+  // bound on code size and compile time, not tuned); past it the lanes go
+  // one by one.
+  static constexpr int kPacketListCap = 12;
+
+  struct PacketList {
+    Value *base = nullptr, *count = nullptr; // PacketSpans<T, W>::List blocks, W counts
+    int cap = 1;
+    Value *live = nullptr; // i1, false: empty for every lane (null: not known)
+  };
+
+  // The positions of node index's packet list (what its kernel can write:
+  // a union of a and b a + b, an intersection a + b - 1, a difference
+  // a + b); 0 where the subtree has a table or an unrolled BVH, or needs
+  // more than kPacketListCap.
+  int packetCapOf(int index) const {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty() || n.kind == ir::NodeKind::Leaf || n.children.empty())
+      return 1;
+    if (tableOf[index] || unrollsBvh(n))
+      return 0;
+    std::vector<int> caps;
+    for (int c : n.children) {
+      caps.push_back(packetCapOf(c));
+      if (caps.back() == 0)
+        return 0;
+    }
+    int cap = caps[0];
+    if (n.kind == ir::NodeKind::Difference && caps.size() > 1) {
+      int rest = caps[1];
+      for (size_t j = 2; j < caps.size(); ++j)
+        rest += caps[j];
+      cap += rest;
+    } else {
+      for (size_t j = 1; j < caps.size(); ++j)
+        cap += caps[j] - (n.kind == ir::NodeKind::Intersection ? 1 : 0);
+    }
+    return cap <= kPacketListCap ? cap : 0;
+  }
+
+  PacketList packetList(int cap, const Twine &label) {
+    // The tags and counts are integers as wide as T: the blocks are T-sized.
+    auto *base = cast<AllocaInst>(stackArray(T, 4 * cap * width, label));
+    auto *count = cast<AllocaInst>(stackArray(T, width, label + ".n"));
+    base->setAlignment(Align(64));
+    count->setAlignment(Align(64));
+    return {base, count, cap};
+  }
+
+  uint64_t packetBytes(const PacketList &l) const {
+    return 4 * static_cast<uint64_t>(l.cap) * width * M.getDataLayout().getTypeAllocSize(T);
+  }
+  uint64_t countBytes() const { return width * M.getDataLayout().getTypeAllocSize(T); }
+
+  void clearPacketList(const PacketList &l) {
+    B.CreateMemSet(l.base, B.getInt8(0), B.getInt64(packetBytes(l)), MaybeAlign(64));
+    B.CreateMemSet(l.count, B.getInt8(0), B.getInt64(countBytes()), MaybeAlign(64));
+  }
+
+  PacketList emptyPacketList() {
+    PacketList e = packetList(1, "packet.empty");
+    clearPacketList(e);
+    e.live = B.getFalse();
+    return e;
+  }
+
+  // dst = src (dst.cap >= src.cap; dst's other positions zero).
+  void copyPacketList(const PacketList &src, const PacketList &dst) {
+    clearPacketList(dst);
+    const uint64_t block = packetBytes(src) / 4;
+    for (int b = 0; b < 4; ++b)
+      B.CreateMemCpy(B.CreateConstInBoundsGEP1_64(B.getInt8Ty(), dst.base, b * (packetBytes(dst) / 4)), Align(64),
+                     B.CreateConstInBoundsGEP1_64(B.getInt8Ty(), src.base, b * block), Align(64), B.getInt64(block));
+    B.CreateMemCpy(dst.count, Align(64), src.count, Align(64), B.getInt64(countBytes()));
+  }
+
+  // Emits `then()` where cond holds and `otherwise()` where it does not.
+  void branch(Value *cond, const std::function<void()> &then, const std::function<void()> &otherwise) {
+    BasicBlock *yes = BasicBlock::Create(C, "packet.yes", F), *no = BasicBlock::Create(C, "packet.no", F);
+    BasicBlock *join = BasicBlock::Create(C, "packet.join", F);
+    B.CreateCondBr(cond, yes, no);
+    B.SetInsertPoint(yes);
+    then();
+    B.CreateBr(join);
+    B.SetInsertPoint(no);
+    otherwise();
+    B.CreateBr(join);
+    B.SetInsertPoint(join);
+  }
+
+  // node()'s walk for all lanes: `lanes` is the mask word of the innermost
+  // tested box above (null: every lane). A subtree whose box no lane meets
+  // is not evaluated (its list is empty, `live` false), and a boolean with
+  // such an operand takes the answer the kernel would give without calling
+  // it: a union or difference whose second list is empty for every lane
+  // gives its first one unchanged (push() of a regularized list is the
+  // list), an intersection with an empty list nothing.
+  PacketList packetNode(int index, const ir::Box *covered, Value *lanes) {
+    const ir::Node &n = S.nodes[index];
+    if (n.kind == ir::NodeKind::Empty || n.bounds.empty())
+      return emptyPacketList();
+    if (!testsBox(n, covered))
+      return packetBody(n, covered, lanes);
+    Value *word = B.CreateLoad(i32, elem(batch.masks, i32, nextSlot++));
+    PacketList out = packetList(packetCapOf(index), "packet.node");
+    BasicBlock *pre = B.GetInsertBlock(), *any = BasicBlock::Create(C, "packet.any", F);
+    BasicBlock *join = BasicBlock::Create(C, "packet.join", F);
+    clearPacketList(out);
+    B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), join, any);
+    B.SetInsertPoint(any);
+    copyPacketList(packetBody(n, &n.bounds, word), out);
+    BasicBlock *anyEnd = B.GetInsertBlock();
+    B.CreateBr(join);
+    B.SetInsertPoint(join);
+    PHINode *live = B.CreatePHI(B.getInt1Ty(), 2, "packet.live");
+    live->addIncoming(B.getFalse(), pre);
+    live->addIncoming(B.getTrue(), anyEnd);
+    out.live = live;
+    return out;
+  }
+
+  PacketList packetBody(const ir::Node &n, const ir::Box *covered, Value *lanes) {
+    if (n.kind == ir::NodeKind::Leaf) {
+      Value *at = int32(nextLeaf++ * width);
+      PacketList out = packetList(1, "packet.leaf");
+      B.CreateCall(k.packetLeaf, {elem(batch.t0, T, at), elem(batch.t1, T, at), elem(batch.tag0, i32, at),
+                                  elem(batch.tag1, i32, at), elem(batch.count, i32, at),
+                                  lanes ? lanes : int32(-1), out.base, out.count});
+      return out;
+    }
+    const std::vector<int> &ch = n.children;
+    if (ch.empty())
+      return emptyPacketList();
+    auto apply = [&](Function *op, const PacketList &a, const PacketList &b, int cap) {
+      PacketList out = packetList(cap, "packet.bool");
+      auto call = [&] {
+        B.CreateCall(op, {a.base, int32(a.cap), a.count, b.base, int32(b.cap), b.count, out.base,
+                          int32(out.cap), out.count, extent()});
+      };
+      auto none = [&] { clearPacketList(out); };
+      if (op == k.packetIntersect) {
+        Value *dead = nullptr; // some operand empty for every lane
+        for (const PacketList *l : {&a, &b})
+          if (l->live)
+            dead = dead ? B.CreateOr(dead, B.CreateNot(l->live)) : B.CreateNot(l->live);
+        if (dead)
+          branch(dead, none, call);
+        else
+          call();
+        if (a.live && b.live)
+          out.live = B.CreateAnd(a.live, b.live);
+        return out;
+      }
+      // a union or a difference: with b empty for every lane, a
+      auto keepA = [&] { copyPacketList(a, out); };
+      if (op == k.packetSubtract && a.live)
+        branch(a.live, [&] { b.live ? branch(b.live, call, keepA) : call(); }, none);
+      else if (b.live)
+        branch(b.live, call, keepA);
+      else if (a.live && op == k.packetUnite)
+        branch(a.live, call, [&] { copyPacketList(b, out); });
+      else
+        call();
+      if (op == k.packetSubtract)
+        out.live = a.live;
+      else if (a.live && b.live)
+        out.live = B.CreateOr(a.live, b.live);
+      return out;
+    };
+    // Children [first, end) folded with op, in node()'s order.
+    auto fold = [&](size_t first, Function *op, int less) {
+      PacketList acc = packetNode(ch[first], covered, lanes);
+      for (size_t j = first + 1; j < ch.size(); ++j) {
+        PacketList next = packetNode(ch[j], covered, lanes);
+        acc = apply(op, acc, next, acc.cap + next.cap - less);
+      }
+      return acc;
+    };
+    if (n.kind == ir::NodeKind::Difference && ch.size() > 1) {
+      PacketList kept = packetNode(ch[0], covered, lanes);
+      PacketList rest = fold(1, k.packetUnite, 0);
+      return apply(k.packetSubtract, kept, rest, kept.cap + rest.cap);
+    }
+    if (n.kind == ir::NodeKind::Intersection)
+      return fold(0, k.packetIntersect, 1);
+    return fold(0, k.packetUnite, 0);
+  }
+
+  // void packet_first(const T *rays, T tmin, T t[W], int32 tag[W],
+  // int32 entering[W]): every lane's first crossing, for phi_packet and
+  // hit_packet (one copy of the packet's code: half the compile time).
+  Function *emitPacketFirst(Function *prepare) {
+    begin(opt.prefix + "_packet_first_" + suffix, Type::getVoidTy(C), {ptr, T, ptr, ptr, ptr}, true);
+    F->addFnAttr(Attribute::NoInline);
+    preparePacketCall(prepare, F->getArg(0));
+    nextSlot = nextLeaf = 0;
+    PacketList root = S.root >= 0 ? packetNode(S.root, nullptr, nullptr) : emptyPacketList();
+    B.CreateCall(k.packetFirst, {root.base, int32(root.cap), root.count, F->getArg(1), extent(), F->getArg(2),
+                                 F->getArg(3), F->getArg(4)});
+    B.CreateRetVoid();
+    return F;
   }
 
   // --- normals -------------------------------------------------------------
@@ -1326,6 +1561,16 @@ private:
         return static_cast<Value *>(B.CreateLoad(T, elem(ts, T, i)));
       };
     }
+    if (packetLists) { // the scene's booleans and first crossing for all lanes at once
+      Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
+      Value *ents = stackArray(i32, width, "entering.lanes");
+      B.CreateCall(packetFirstFn, {rays, tmin, ts, tags, ents});
+      return [=, this](Value *i) {
+        B.CreateStore(B.CreateLoad(i32, elem(tags, i32, i)), tag);
+        B.CreateStore(B.CreateLoad(i32, elem(ents, i32, i)), entering);
+        return static_cast<Value *>(B.CreateLoad(T, elem(ts, T, i)));
+      };
+    }
     if (!evalLane) {
       Value *o = stackArray(T, 3, "o.lane"), *d = stackArray(T, 3, "d.lane");
       return [=, this](Value *i) {
@@ -1470,10 +1715,12 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
     f.removeFnAttr(Attribute::OptimizeNone);
     // The span-list kernels work on run-time data only, so inlining them at
     // every boolean buys little and costs compile time: the inliner decides.
+    // (Not the packet lists' kernels: their capacities are constants of the
+    // call, which unroll their loops.)
     StringRef n = f.getName();
-    bool listKernel = n.contains("_union_") || n.contains("_intersection_") || n.contains("_difference_") ||
-                      n.contains("_first_crossing_") || n.contains("_crossing_list_") ||
-                      n.contains("_table_");
+    bool listKernel = !n.starts_with("csgc_k_packet_") &&
+                      (n.contains("_union_") || n.contains("_intersection_") || n.contains("_difference_") ||
+                       n.contains("_first_crossing_") || n.contains("_crossing_list_") || n.contains("_table_"));
     if (!listKernel)
       f.addFnAttr(Attribute::AlwaysInline);
     f.removeFnAttr("target-cpu");

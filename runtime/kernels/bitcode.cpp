@@ -13,6 +13,7 @@
 #include "runtime/kernels/kernels.h"
 #include "runtime/kernels/table_abi.h"
 #include "runtime/kernels/table_packet.h"
+#include "runtime/kernels/span_packet.h"
 
 #include <cmath>
 #include <limits>
@@ -138,6 +139,40 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
     return tableNormal<T>(*static_cast<const TableUnion<T> *>(u), k, x, n);                    \
   }
 
+// The booleans and the first crossing of small scenes' packets
+// (span_packet.h): csgc_k_packet_<op>_w<W>_<precision>. Lists are
+// PacketSpans<T, W>::List blocks at `base` with `cap` positions, counts are
+// W integers as wide as T; the capacities are constants at every call.
+#define CSGC_SPAN_PACKET(T, S, W)                                                             \
+  extern "C" void csgc_k_packet_leaf_w##W##_##S(const T *t0, const T *t1, const int32_t *tag0,  \
+                                                const int32_t *tag1, const int32_t *count,     \
+                                                uint32_t lanes, void *out, void *n) {           \
+    using P = PacketSpans<T, W>;                                                              \
+    typename P::I c;                                                                          \
+    P::leaf(t0, t1, tag0, tag1, count, lanes, P::at(out, 1), c);                     \
+    P::store(static_cast<typename P::Int *>(n), c);                                           \
+  }                                                                                           \
+  CSGC_SPAN_PACKET_OP(T, S, W, union, unite)                                            \
+  CSGC_SPAN_PACKET_OP(T, S, W, intersection, intersect)                              \
+  CSGC_SPAN_PACKET_OP(T, S, W, difference, subtract)                                  \
+  extern "C" void csgc_k_packet_first_w##W##_##S(void *s, int32_t cap, const void *n, T tmin,   \
+                                                 T extent, T *t, int32_t *tag, int32_t *entering) { \
+    using P = PacketSpans<T, W>;                                                              \
+    P::first(P::at(s, cap), P::loadI(static_cast<const typename P::Int *>(n)), tmin, extent, t, tag, \
+             entering);                                                                       \
+  }
+#define CSGC_SPAN_PACKET_OP(T, S, W, name, op)                                                \
+  extern "C" void csgc_k_packet_##name##_w##W##_##S(void *a, int32_t capA, const void *na, void *b, \
+                                                    int32_t capB, const void *nb, void *out,   \
+                                                    int32_t capOut, void *n, T extent) {       \
+    using P = PacketSpans<T, W>;                                                              \
+    using Int = typename P::Int;                                                              \
+    typename P::I count;                                                                      \
+    P::op(P::at(a, capA), P::loadI(static_cast<const Int *>(na)), P::at(b, capB),             \
+          P::loadI(static_cast<const Int *>(nb)), P::at(out, capOut), count, extent);         \
+    P::store(static_cast<Int *>(n), count);                                                   \
+  }
+
 CSGC_KERNELS(double, f64)
 CSGC_KERNELS(float, f32)
 CSGC_TABLE_KERNELS(double, f64)
@@ -148,3 +183,9 @@ CSGC_TABLE_PACKET(double, f64, 8)
 CSGC_TABLE_PACKET(float, f32, 4)
 CSGC_TABLE_PACKET(float, f32, 8)
 CSGC_TABLE_PACKET(float, f32, 16)
+CSGC_SPAN_PACKET(double, f64, 2)
+CSGC_SPAN_PACKET(double, f64, 4)
+CSGC_SPAN_PACKET(double, f64, 8)
+CSGC_SPAN_PACKET(float, f32, 4)
+CSGC_SPAN_PACKET(float, f32, 8)
+CSGC_SPAN_PACKET(float, f32, 16)
