@@ -1599,9 +1599,98 @@ private:
     return F;
   }
 
+  // The parts past which the packets' normals go lane by lane (every lane
+  // computes every part's normal below it).
+  static constexpr int kNormalPacketParts = 48;
+
+  // hit_packet's answers for every lane from packet_first's, the normals
+  // of all parts computed for every lane and each lane's own selected, in a
+  // loop the vectorizer turns into W-lane code: emitNormal()'s operations
+  // (the same kernels) without its switch.
+  void normalsForLanes(Value *rays, Value *ts, Value *tags, Value *out, Value *leafOut) {
+    Value *x = stackArray(T, 3, "x"), *local = stackArray(T, 3, "n.part");
+    BranchInst *latch = loop(int32(width), [&](Value *i) {
+      Value *t = B.CreateLoad(T, elem(ts, T, i)), *tag = B.CreateLoad(i32, elem(tags, i32, i));
+      for (int c = 0; c < 3; ++c) {
+        Value *o = B.CreateLoad(T, elem(rays, T, B.CreateAdd(i, int32(c * width))));
+        Value *d = B.CreateLoad(T, elem(rays, T, B.CreateAdd(i, int32((3 + c) * width))));
+        store(B.CreateFAdd(o, B.CreateFMul(t, d)), x, c);
+      }
+      Value *part = B.CreateAShr(tag, int32(1));
+      Value *n[3] = {lit(0), lit(0), lit(0)};
+      Value *leafId = int32(-1);
+      for (const ir::Leaf &leaf : S.leaves) {
+        Value *xl = leaf.mapped ? mapVector(leaf.leafFromWorld, x, true, "x.leaf") : x;
+        for (size_t k = 0; k < leaf.parts.size(); ++k) {
+          const int index = leaf.firstPart + static_cast<int>(k);
+          normalCall(leaf.parts[k], xl, local);
+          Value *np[3] = {load(local, 0), load(local, 1), load(local, 2)};
+          if (leaf.mapped) { // as emitNormal()
+            const ir::Affine &A = leaf.leafFromWorld;
+            Value *m[3];
+            for (int j = 0; j < 3; ++j) {
+              Value *v = B.CreateFMul(real(A[0][j]), np[0]);
+              v = B.CreateFAdd(v, B.CreateFMul(real(A[1][j]), np[1]));
+              m[j] = B.CreateFAdd(v, B.CreateFMul(real(A[2][j]), np[2]));
+            }
+            Value *len2 = B.CreateFMul(m[0], m[0]);
+            len2 = B.CreateFAdd(len2, B.CreateFMul(m[1], m[1]));
+            len2 = B.CreateFAdd(len2, B.CreateFMul(m[2], m[2]));
+            Value *len = B.CreateUnaryIntrinsic(Intrinsic::sqrt, len2);
+            for (int j = 0; j < 3; ++j)
+              np[j] = B.CreateFDiv(m[j], len);
+          }
+          Value *is = B.CreateICmpEQ(part, int32(index));
+          for (int j = 0; j < 3; ++j)
+            n[j] = B.CreateSelect(is, np[j], n[j]);
+          leafId = B.CreateSelect(is, int32(S.partLeaf[index]), leafId);
+        }
+      }
+      Value *flipped = B.CreateICmpNE(B.CreateAnd(tag, int32(1)), int32(0));
+      Value *hit = B.CreateICmpSGE(tag, int32(0));
+      B.CreateStore(B.CreateSelect(hit, t, lit(INFINITY)), elem(out, T, i));
+      for (int j = 0; j < 3; ++j) {
+        Value *v = B.CreateSelect(flipped, B.CreateFNeg(n[j]), n[j]);
+        B.CreateStore(B.CreateSelect(hit, v, lit(0)), elem(out, T, B.CreateAdd(i, int32((1 + j) * width))));
+      }
+      B.CreateStore(B.CreateSelect(hit, leafId, int32(-1)), elem(leafOut, i32, i));
+    });
+    MDNode *enable = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.enable"),
+                                     ConstantAsMetadata::get(ConstantInt::getTrue(C))});
+    MDNode *widthMd = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.width"),
+                                      ConstantAsMetadata::get(ConstantInt::get(i32, width))});
+    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd});
+    self->replaceOperandWith(0, self);
+    latch->setMetadata(LLVMContext::MD_loop, self);
+  }
+
   Function *emitHitPacket(Function *eval, Function *prepare, Function *evalLane, Function *normal) {
     begin(name("hit_packet"), Type::getVoidTy(C), {ptr, T, ptr, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2), *leafOut = F->getArg(3);
+    if (packetLists && S.partCount() <= kNormalPacketParts) {
+      Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
+      Value *ents = stackArray(i32, width, "entering.lanes");
+      B.CreateCall(packetFirstFn, {rays, tmin, ts, tags, ents});
+      // A packet that hits nothing (a camera's rays past the scene) needs
+      // no normals: its lanes' answers are misses.
+      auto *vecTags = B.CreateAlignedLoad(FixedVectorType::get(i32, width), tags, Align(4));
+      Value *hits = B.CreateBitCast(B.CreateICmpSGE(vecTags, ConstantInt::get(vecTags->getType(), 0)),
+                                    IntegerType::get(C, width));
+      BasicBlock *some = BasicBlock::Create(C, "packet.hits", F), *none = BasicBlock::Create(C, "packet.misses", F);
+      B.CreateCondBr(B.CreateICmpEQ(hits, ConstantInt::get(hits->getType(), 0)), none, some);
+      B.SetInsertPoint(some);
+      normalsForLanes(rays, ts, tags, out, leafOut);
+      B.CreateRetVoid();
+      B.SetInsertPoint(none);
+      loop(int32(width), [&](Value *i) {
+        B.CreateStore(lit(INFINITY), elem(out, T, i));
+        for (int j = 0; j < 3; ++j)
+          B.CreateStore(lit(0), elem(out, T, B.CreateAdd(i, int32((1 + j) * width))));
+        B.CreateStore(int32(-1), elem(leafOut, i32, i));
+      });
+      B.CreateRetVoid();
+      return F;
+    }
     Value *o = stackArray(T, 3, "o"), *d = stackArray(T, 3, "d");
     Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
     auto lane = laneFirst(eval, prepare, evalLane, rays, tmin, tagSlot, entering);
