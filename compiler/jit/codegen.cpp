@@ -1326,6 +1326,22 @@ private:
     }
   }
 
+  // The world normal of leaf normal nl: normalize(A^T nl) for A =
+  // leafFromWorld (normals map by the inverse transpose of worldFromLeaf).
+  void worldNormal(const ir::Affine &A, Value *const nl[3], Value *n[3]) {
+    for (int j = 0; j < 3; ++j) {
+      Value *v = B.CreateFMul(real(A[0][j]), nl[0]);
+      v = B.CreateFAdd(v, B.CreateFMul(real(A[1][j]), nl[1]));
+      n[j] = B.CreateFAdd(v, B.CreateFMul(real(A[2][j]), nl[2]));
+    }
+    Value *len2 = B.CreateFMul(n[0], n[0]);
+    len2 = B.CreateFAdd(len2, B.CreateFMul(n[1], n[1]));
+    len2 = B.CreateFAdd(len2, B.CreateFMul(n[2], n[2]));
+    Value *len = B.CreateUnaryIntrinsic(Intrinsic::sqrt, len2);
+    for (int j = 0; j < 3; ++j)
+      n[j] = B.CreateFDiv(n[j], len);
+  }
+
   // int32 normal(o, d, t, tag, T n[3]): the outward unit normal of the
   // crossing with this tag at o + t d, and its leaf id (-1: no part).
   Function *emitNormal() {
@@ -1370,22 +1386,10 @@ private:
         B.SetInsertPoint(bb);
         Value *n[3];
         if (leaf.mapped) {
-          // n = normalize(A^T n_leaf): normals map by the inverse transpose
-          // of worldFromLeaf, which is leafFromWorld transposed.
           const ir::Affine &A = leaf.leafFromWorld;
           normalCall(leaf.parts[i], mapVector(A, x, true, "x.leaf"), local);
           Value *nl[3] = {load(local, 0), load(local, 1), load(local, 2)};
-          for (int j = 0; j < 3; ++j) {
-            Value *v = B.CreateFMul(real(A[0][j]), nl[0]);
-            v = B.CreateFAdd(v, B.CreateFMul(real(A[1][j]), nl[1]));
-            n[j] = B.CreateFAdd(v, B.CreateFMul(real(A[2][j]), nl[2]));
-          }
-          Value *len2 = B.CreateFMul(n[0], n[0]);
-          len2 = B.CreateFAdd(len2, B.CreateFMul(n[1], n[1]));
-          len2 = B.CreateFAdd(len2, B.CreateFMul(n[2], n[2]));
-          Value *len = B.CreateUnaryIntrinsic(Intrinsic::sqrt, len2);
-          for (int j = 0; j < 3; ++j)
-            n[j] = B.CreateFDiv(n[j], len);
+          worldNormal(A, nl, n);
         } else {
           normalCall(leaf.parts[i], x, local);
           for (int j = 0; j < 3; ++j)
@@ -1625,20 +1629,9 @@ private:
           const int index = leaf.firstPart + static_cast<int>(k);
           normalCall(leaf.parts[k], xl, local);
           Value *np[3] = {load(local, 0), load(local, 1), load(local, 2)};
-          if (leaf.mapped) { // as emitNormal()
-            const ir::Affine &A = leaf.leafFromWorld;
-            Value *m[3];
-            for (int j = 0; j < 3; ++j) {
-              Value *v = B.CreateFMul(real(A[0][j]), np[0]);
-              v = B.CreateFAdd(v, B.CreateFMul(real(A[1][j]), np[1]));
-              m[j] = B.CreateFAdd(v, B.CreateFMul(real(A[2][j]), np[2]));
-            }
-            Value *len2 = B.CreateFMul(m[0], m[0]);
-            len2 = B.CreateFAdd(len2, B.CreateFMul(m[1], m[1]));
-            len2 = B.CreateFAdd(len2, B.CreateFMul(m[2], m[2]));
-            Value *len = B.CreateUnaryIntrinsic(Intrinsic::sqrt, len2);
-            for (int j = 0; j < 3; ++j)
-              np[j] = B.CreateFDiv(m[j], len);
+          if (leaf.mapped) {
+            Value *m[3] = {np[0], np[1], np[2]};
+            worldNormal(leaf.leafFromWorld, m, np);
           }
           Value *is = B.CreateICmpEQ(part, int32(index));
           for (int j = 0; j < 3; ++j)
