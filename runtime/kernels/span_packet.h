@@ -40,6 +40,14 @@ template <class T, int W> struct PacketSpans {
   typedef T V __attribute__((vector_size(W * sizeof(T))));
   using Int = std::conditional_t<sizeof(T) == 4, int32_t, int64_t>;
   typedef Int I __attribute__((vector_size(W * sizeof(T)))); // masks: -1 true, 0 false
+  using UInt = std::make_unsigned_t<Int>;
+  typedef UInt U __attribute__((vector_size(W * sizeof(T))));
+  // a + b on counts and indices, in unsigned arithmetic: the values are
+  // small, and GCC 12's signed-overflow checks on vectors (UBSan without
+  // recovery) miscompiled the signed form.
+  [[gnu::always_inline]] static I add(I a, I b) { return I(U(a) + U(b)); }
+  [[gnu::always_inline]] static I sub(I a, I b) { return I(U(a) - U(b)); }
+  [[gnu::always_inline]] static I splatI(Int v) { return I(U{} + UInt(v)); }
 
   // The four blocks of a list of cap positions at `base`.
   struct List {
@@ -136,7 +144,7 @@ CSGC_UNROLL
   [[gnu::always_inline]] static void push(const List &out, I &n, V &lastT1, I active, V t0, I tag0, V t1, I tag1,
                                           T extent, int most) {
     const I keep = active & ~spanShort(t0, t1, extent);
-    const I last = n - 1;
+    const I last = sub(n, splatI(1));
     const I closed = I(n > 0) & gapClosed(lastT1, t0, extent);
     const I extend = keep & closed & I(t1 > lastT1);
     const I append = keep & ~closed;
@@ -152,7 +160,7 @@ CSGC_UNROLL
       store(t1p, (atNew | atLast) ? t1 : loadV(t1p));
       store(g1p, (atNew | atLast) ? tag1 : loadI(g1p));
     }
-    n -= append; // + 1 where appended
+    n = sub(n, append); // + 1 where appended
   }
 
 
@@ -177,8 +185,8 @@ CSGC_UNROLL
       const I g0 = takeA ? fetch(a.tag0, i, ca) : fetch(b.tag0, j, cb);
       const I g1 = takeA ? fetch(a.tag1, i, ca) : fetch(b.tag1, j, cb);
       push(out, n, last, active, takeA ? a0 : b0, g0, t1, g1, extent, step);
-      i -= active & takeA;
-      j -= active & ~takeA;
+      i = sub(i, active & takeA);
+      j = sub(j, active & ~takeA);
     }
   }
 
@@ -203,8 +211,8 @@ CSGC_UNROLL
       const I g0 = aStarts ? fetch(a.tag0, i, ca) : fetch(b.tag0, j, cb);
       const I g1 = aEnds ? fetch(a.tag1, i, ca) : fetch(b.tag1, j, cb);
       push(out, n, last, active & I(t0 < t1), t0, g0, t1, g1, extent, step);
-      i -= active & aEnds;
-      j -= active & ~aEnds;
+      i = sub(i, active & aEnds);
+      j = sub(j, active & ~aEnds);
     }
   }
 
@@ -231,12 +239,12 @@ CSGC_UNROLL
         const I skip = activeA & (j < nb) & I(fetch(b.t1, j, b.cap) < t0);
         if (!any(skip))
           continue;
-        j -= skip;
+        j = sub(j, skip);
       }
       I running = activeA, left = activeA;
 CSGC_UNROLL
       for (int s = 0; s < b.cap; ++s) {
-        const I k = j + s;
+        const I k = add(j, splatI(s));
         const V b0 = fetch(b.t0, k, b.cap), b1 = fetch(b.t1, k, b.cap);
         running &= (k < nb) & I(b0 <= t1);
         if (!any(running))
@@ -259,7 +267,7 @@ CSGC_UNROLL
     const T inf = std::numeric_limits<T>::infinity();
     const T limit = tmin - kernels::tolerance<T>(tmin, extent);
     V t = V{} + inf;
-    I tag = I{} - 1, entering{}, done{};
+    I tag = splatI(-1), entering{}, done{};
 CSGC_UNROLL
     for (int p = 0; p < s.cap; ++p) {
       const V t0 = loadV(s.t0 + p * W), t1 = loadV(s.t1 + p * W);
@@ -273,7 +281,7 @@ CSGC_UNROLL
       t = exits ? (t1 > tmin ? t1 : V{} + tmin) : t;
       tag = enters ? loadI(s.tag0 + p * W) : tag;
       tag = exits ? loadI(s.tag1 + p * W) : tag;
-      entering = enters ? I{} + 1 : entering;
+      entering = enters ? splatI(1) : entering;
       done |= enters | exits | ends;
     }
     store(tOut, t);
