@@ -893,12 +893,15 @@ private:
       body(int32(0));
       return;
     }
-    BranchInst *latch = loop(int32(vw), body);
-    // Ask the vectorizer for the batch's width.
+    vectorizeLoop(loop(int32(vw), body), vw);
+  }
+
+  // Asks the vectorizer for `lanes` lanes on the loop of this latch.
+  void vectorizeLoop(BranchInst *latch, int lanes) {
     MDNode *enable = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.enable"),
                                      ConstantAsMetadata::get(ConstantInt::getTrue(C))});
     MDNode *widthMd = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.width"),
-                                      ConstantAsMetadata::get(ConstantInt::get(i32, vw))});
+                                      ConstantAsMetadata::get(ConstantInt::get(i32, lanes))});
     MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd});
     self->replaceOperandWith(0, self);
     latch->setMetadata(LLVMContext::MD_loop, self);
@@ -1648,13 +1651,7 @@ private:
       }
       B.CreateStore(B.CreateSelect(hit, leafId, int32(-1)), elem(leafOut, i32, i));
     });
-    MDNode *enable = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.enable"),
-                                     ConstantAsMetadata::get(ConstantInt::getTrue(C))});
-    MDNode *widthMd = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.width"),
-                                      ConstantAsMetadata::get(ConstantInt::get(i32, width))});
-    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd});
-    self->replaceOperandWith(0, self);
-    latch->setMetadata(LLVMContext::MD_loop, self);
+    vectorizeLoop(latch, width);
   }
 
   Function *emitHitPacket(Function *eval, Function *prepare, Function *evalLane, Function *normal) {
