@@ -394,12 +394,7 @@ int32_t Interpreter<T>::evalBvhUnion(int i, const Line &line, Span<T> *out) cons
     acc = bs.acc[0].data();
     tmp = bs.acc[1].data();
   }
-  auto pruned = [&](T tNear) {
-    if (!(best < inf) || !(tNear > best))
-      return false;
-    T m = std::max(std::fabs(best), std::fabs(tNear));
-    return tNear - best > 2 * kernels::tolerance(m, extent_);
-  };
+  auto pruned = [&](T tNear) { return kernels::pastCrossing(best, tNear, extent_); };
 
   // Item k of the BVH's leaves: its child's spans, merged (or kept for the
   // merge at the end).

@@ -15,6 +15,7 @@
 #include <llvm/Bitcode/BitcodeReader.h>
 #include <llvm/IR/Constants.h>
 #include <llvm/IR/IRBuilder.h>
+#include <llvm/IR/InlineAsm.h>
 #include <llvm/IR/Verifier.h>
 #include <llvm/Support/MemoryBuffer.h>
 #include <llvm/Support/raw_ostream.h>
@@ -47,7 +48,7 @@ struct Kernels {
   Function *halfSpaceNormal, *sphereNormal, *coneNormal, *cylinderNormal;
   Function *convexBegin, *convexAdd, *convexEnd;
   Function *unite, *intersect, *subtract;
-  Function *firstCrossing, *crossingList;
+  Function *firstCrossing, *crossingList, *pastCrossing;
   Function *tableSpheres, *tablePolys, *tableNormal, *windowedFirst, *tableFirstSpheres, *tableFirstPolys;
   Function *tableCrossingsSpheres, *tableCrossingsPolys;
   Function *tablePacketSpheres, *tablePacketPolys; // for this precision's packet width
@@ -218,6 +219,7 @@ private:
         {"difference", &k.subtract},
         {"first_crossing", &k.firstCrossing},
         {"crossing_list", &k.crossingList},
+        {"past_crossing", &k.pastCrossing},
         {"table_spheres", &k.tableSpheres},
         {"table_polys", &k.tablePolys},
         {"table_normal", &k.tableNormal},
@@ -513,6 +515,8 @@ private:
       return node(ch[0], dest, covered);
     if (GlobalVariable *table = tableOf[&n - S.nodes.data()]; table && scalarEval)
       return tableUnion(n, table, dest); // (the packets' batch walks it unrolled)
+    if (unrollsBvh(n) && scalarEval && &n - S.nodes.data() == S.root)
+      return bvhWalk(n, dest, covered);
     if (unrollsBvh(n))
       return bvhUnion(n, dest, covered);
     BasicBlock *done = BasicBlock::Create(C, "bool.done", F);
@@ -677,6 +681,10 @@ private:
 
   struct Accumulator {
     Value *acc, *tmp, *count; // stack slots: two span buffers (ping-pong) and the count
+    // bvhWalk's: whether it skips boxes past the crossing (an i32 slot), the
+    // first crossing so far, the nearest entry of a skipped box, and the
+    // crossing's tag and direction (unused).
+    Value *prune = nullptr, *best = nullptr, *skipped = nullptr, *tag = nullptr, *entering = nullptr;
   };
 
   // The line in a BVH's frame (ir::Node::bvhFrame), for o, d of the current
@@ -745,6 +753,29 @@ private:
     return count;
   }
 
+  // A BVH item, node c, merged into the accumulator; where the walk prunes
+  // (a.prune set), the first crossing so far updated.
+  void mergeItem(int c, const ir::Box *covered, const Accumulator &a) {
+    Value *childBuf = stackArray(spanTy, capacity[c], "spans.child");
+    Value *count = node(c, childBuf, covered);
+    BasicBlock *merge = BasicBlock::Create(C, "bvh.merge", F), *next = BasicBlock::Create(C, "bvh.next", F);
+    B.CreateCondBr(B.CreateICmpEQ(count, int32(0)), next, merge);
+    B.SetInsertPoint(merge);
+    Value *acc = B.CreateLoad(ptr, a.acc), *tmp = B.CreateLoad(ptr, a.tmp);
+    Value *merged = B.CreateCall(k.unite, {acc, B.CreateLoad(i32, a.count), childBuf, count, tmp, extent()});
+    B.CreateStore(tmp, a.acc);
+    B.CreateStore(acc, a.tmp);
+    B.CreateStore(merged, a.count);
+    if (a.prune) {
+      BasicBlock *update = BasicBlock::Create(C, "bvh.best", F);
+      B.CreateCondBr(B.CreateICmpNE(B.CreateLoad(i32, a.prune), int32(0)), update, next);
+      B.SetInsertPoint(update);
+      B.CreateStore(B.CreateCall(k.firstCrossing, {tmp, merged, evalTmin, extent(), a.tag, a.entering}), a.best);
+    }
+    B.CreateBr(next);
+    B.SetInsertPoint(next);
+  }
+
   // `covered` is the world box tested above; in a framed BVH the walk's own
   // boxes are frame boxes, with `frameCovered` the one tested above (world
   // and frame boxes are never compared), and the children keep `covered`.
@@ -767,26 +798,171 @@ private:
       bvhNode(n, bn.left, covered, frameCovered, frame, a);
       bvhNode(n, bn.right, covered, frameCovered, frame, a);
     }
-    for (int item = bn.first; item < bn.first + bn.count; ++item) {
-      const int c = n.bvhItems[item];
-      Value *childBuf = stackArray(spanTy, capacity[c], "spans.child");
-      Value *count = node(c, childBuf, covered);
-      BasicBlock *merge = BasicBlock::Create(C, "bvh.merge", F);
-      BasicBlock *next = BasicBlock::Create(C, "bvh.next", F);
-      B.CreateCondBr(B.CreateICmpEQ(count, int32(0)), next, merge);
-      B.SetInsertPoint(merge);
-      Value *acc = B.CreateLoad(ptr, a.acc), *tmp = B.CreateLoad(ptr, a.tmp);
-      Value *merged = B.CreateCall(k.unite, {acc, B.CreateLoad(i32, a.count), childBuf, count, tmp, extent()});
-      B.CreateStore(tmp, a.acc);
-      B.CreateStore(acc, a.tmp);
-      B.CreateStore(merged, a.count);
-      B.CreateBr(next);
-      B.SetInsertPoint(next);
-    }
+    for (int item = bn.first; item < bn.first + bn.count; ++item)
+      mergeItem(n.bvhItems[item], covered, a);
     if (join) {
       B.CreateBr(join);
       B.SetInsertPoint(join);
     }
+  }
+
+  // The scene's root union through its BVH in the scalar eval: nearest box
+  // first (a stack of BVH nodes and their entries; a switch on the node
+  // popped runs its code: its children's box tests, or its items), and
+  // where only the first crossing is asked for (firstOnly, phi and hit),
+  // children merged as they come and a node whose box is entered past the
+  // crossing found so far skipped (kernels::pastCrossing, the
+  // interpreter's prune). The crossing moves later only where a merge
+  // extends the span it ends; if it moved past a skipped box, eval runs
+  // again without skipping, so the answer is always the whole union's.
+  // Box tests and items are bvhNode()'s; only their order differs.
+  Value *bvhWalk(const ir::Node &n, Value *dest, const ir::Box *covered) {
+    const int cap = capacity[&n - S.nodes.data()];
+    const int count = static_cast<int>(n.bvh.size());
+    // Per BVH node, as bvhNode() decides: whether its box is tested, and the
+    // world box its items are covered by.
+    std::vector<char> tested(count, 0);
+    std::vector<const ir::Box *> itemsCovered(count, nullptr);
+    int depth = 0;
+    std::function<void(int, const ir::Box *, const ir::Box *, int)> plan = [&](int b, const ir::Box *cov,
+                                                                              const ir::Box *frameCov, int level) {
+      depth = std::max(depth, level);
+      const ir::Box &box = walkBox(n, b);
+      const ir::Box *&above = n.bvhFramed() ? frameCov : cov;
+      tested[b] = testsBvhBox(box, above);
+      if (tested[b])
+        above = &box;
+      itemsCovered[b] = cov;
+      if (n.bvh[b].count == 0) {
+        plan(n.bvh[b].left, cov, frameCov, level + 1);
+        plan(n.bvh[b].right, cov, frameCov, level + 1);
+      }
+    };
+    plan(0, covered, nullptr, 1);
+
+    Accumulator a{stackArray(ptr, 1, "acc"), stackArray(ptr, 1, "acc.tmp"), stackArray(i32, 1, "acc.count")};
+    a.prune = stackArray(i32, 1, "acc.prune");
+    a.best = stackArray(T, 1, "acc.best");
+    a.skipped = stackArray(T, 1, "acc.skipped");
+    a.tag = stackArray(i32, 1, "acc.tag");
+    a.entering = stackArray(i32, 1, "acc.entering");
+    B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.acc);
+    B.CreateStore(stackArray(spanTy, cap, "spans.bvh"), a.tmp);
+    B.CreateStore(int32(0), a.count);
+    B.CreateStore(evalFirstOnly, a.prune);
+    B.CreateStore(lit(INFINITY), a.best);
+    B.CreateStore(lit(INFINITY), a.skipped);
+    std::optional<FrameLine> frame;
+    if (n.bvhFramed())
+      frame = frameLine(n, ray, dir);
+    // The line as the loop's code reads it: from a copy through an opaque
+    // pointer, renewed at every step, so that no node's box test or item is
+    // hoisted out of the loop (LICM would compute every one of them for
+    // every ray: they depend on the line alone).
+    Value *line = stackArray(T, 21, "walk.line");
+    Value **slots[7] = {ray, dir, inv, frame ? frame->o : nullptr, frame ? frame->d : nullptr,
+                        frame ? frame->inv : nullptr, frame ? frame->pad : nullptr};
+    for (int g = 0; g < 7; ++g)
+      for (int c = 0; c < 3 && slots[g]; ++c)
+        store(slots[g][c], line, 3 * g + c);
+    Value *const saved[9] = {ray[0], ray[1], ray[2], dir[0], dir[1], dir[2], inv[0], inv[1], inv[2]};
+    Value *const savedO = rayO, *const savedD = rayD;
+    auto boxOf = [&](int b) {
+      return frame ? boxLine(walkBox(n, b), frame->o, frame->d, frame->inv, frame->pad)
+                   : boxLine(walkBox(n, b), ray, dir, inv);
+    };
+    Value *ids = stackArray(i32, depth + 2, "bvh.ids"), *nears = stackArray(T, depth + 2, "bvh.nears");
+    Value *top = stackArray(i32, 1, "bvh.top");
+    // Pushes (b, near) when `meets`.
+    auto push = [&](Value *b, Value *near, Value *meets) {
+      Value *at = B.CreateLoad(i32, top);
+      B.CreateStore(b, elem(ids, i32, at));
+      B.CreateStore(near, elem(nears, T, at));
+      B.CreateStore(B.CreateAdd(at, B.CreateZExt(meets, i32)), top);
+    };
+    B.CreateStore(int32(0), top);
+    if (tested[0]) {
+      auto [meets, near] = boxOf(0);
+      push(int32(0), near, meets);
+    } else {
+      push(int32(0), lit(-INFINITY), B.getTrue());
+    }
+    BasicBlock *head = BasicBlock::Create(C, "walk", F), *pop = BasicBlock::Create(C, "walk.pop", F);
+    BasicBlock *visit = BasicBlock::Create(C, "walk.visit", F), *skip = BasicBlock::Create(C, "walk.skip", F);
+    BasicBlock *done = BasicBlock::Create(C, "walk.done", F);
+    B.CreateBr(head);
+    B.SetInsertPoint(head);
+    {
+      InlineAsm *opaque = InlineAsm::get(FunctionType::get(ptr, {ptr}, false), "", "=r,0", true);
+      Value *l = B.CreateCall(opaque, {line});
+      for (int g = 0; g < 7; ++g)
+        for (int c = 0; c < 3 && slots[g]; ++c)
+          slots[g][c] = load(l, 3 * g + c);
+      rayO = elem(l, T, 0);
+      rayD = elem(l, T, 3);
+    }
+    Value *at = B.CreateLoad(i32, top);
+    B.CreateCondBr(B.CreateICmpEQ(at, int32(0)), done, pop);
+    B.SetInsertPoint(pop);
+    Value *last = B.CreateSub(at, int32(1));
+    B.CreateStore(last, top);
+    Value *id = B.CreateLoad(i32, elem(ids, i32, last)), *near = B.CreateLoad(T, elem(nears, T, last));
+    Value *past = B.CreateCall(k.pastCrossing, {B.CreateLoad(T, a.best), near, extent()});
+    B.CreateCondBr(B.CreateAnd(B.CreateICmpNE(B.CreateLoad(i32, a.prune), int32(0)), B.CreateICmpNE(past, int32(0))),
+                   skip, visit);
+    B.SetInsertPoint(skip);
+    Value *skipped = B.CreateLoad(T, a.skipped);
+    B.CreateStore(B.CreateSelect(B.CreateFCmpOLT(near, skipped), near, skipped), a.skipped);
+    B.CreateBr(head);
+    B.SetInsertPoint(visit);
+    SwitchInst *sw = B.CreateSwitch(id, head, static_cast<unsigned>(count));
+    for (int b = 0; b < count; ++b) {
+      const ir::BvhNode &bn = n.bvh[b];
+      BasicBlock *bb = BasicBlock::Create(C, "walk.node", F);
+      sw->addCase(cast<ConstantInt>(int32(b)), bb);
+      B.SetInsertPoint(bb);
+      if (bn.count == 0) { // the children, the nearer popped first
+        auto child = [&](int c) -> std::pair<Value *, Value *> {
+          if (tested[c])
+            return boxOf(c);
+          return {B.getTrue(), near};
+        };
+        auto [lm, ln] = child(bn.left);
+        auto [rm, rn] = child(bn.right);
+        Value *leftFirst = B.CreateNot(B.CreateFCmpOLT(rn, ln));
+        push(B.CreateSelect(leftFirst, int32(bn.right), int32(bn.left)), B.CreateSelect(leftFirst, rn, ln),
+             B.CreateSelect(leftFirst, rm, lm));
+        push(B.CreateSelect(leftFirst, int32(bn.left), int32(bn.right)), B.CreateSelect(leftFirst, ln, rn),
+             B.CreateSelect(leftFirst, lm, rm));
+        B.CreateBr(head);
+        continue;
+      }
+      for (int item = bn.first; item < bn.first + bn.count; ++item)
+        mergeItem(n.bvhItems[item], itemsCovered[b], a);
+      B.CreateBr(head);
+    }
+    for (int c = 0; c < 3; ++c)
+      ray[c] = saved[c], dir[c] = saved[3 + c], inv[c] = saved[6 + c];
+    rayO = savedO;
+    rayD = savedD;
+    B.SetInsertPoint(done);
+    // A skipped box the crossing has since moved past: the whole union again.
+    skipped = B.CreateLoad(T, a.skipped);
+    Value *moved = B.CreateICmpEQ(B.CreateCall(k.pastCrossing, {B.CreateLoad(T, a.best), skipped, extent()}), int32(0));
+    BasicBlock *redo = BasicBlock::Create(C, "walk.redo", F), *walked = BasicBlock::Create(C, "walk.walked", F);
+    B.CreateCondBr(B.CreateAnd(B.CreateFCmpOLT(skipped, lit(INFINITY)), moved), redo, walked);
+    B.SetInsertPoint(redo);
+    std::vector<Value *> args;
+    for (Argument &arg : F->args())
+      args.push_back(&arg);
+    args[4] = int32(0); // firstOnly
+    B.CreateRet(B.CreateCall(F, args));
+    B.SetInsertPoint(walked);
+    Value *spans = B.CreateLoad(i32, a.count);
+    const uint64_t spanBytes = M.getDataLayout().getTypeAllocSize(spanTy);
+    Value *bytes = B.CreateMul(B.CreateZExt(spans, B.getInt64Ty()), B.getInt64(spanBytes));
+    B.CreateMemCpy(dest, MaybeAlign(), B.CreateLoad(ptr, a.acc), MaybeAlign(), bytes);
+    return spans;
   }
 
   int rootCapacity() const { return S.root >= 0 ? capacity[S.root] : 1; }
@@ -846,6 +1022,14 @@ private:
   // With `pad`, the box is widened by pad[k] on both sides of axis k.
   Value *boxHitMask(const ir::Box &box, Value *const o[3], Value *const d[3], Value *const inv[3],
                     Value *const *pad = nullptr) {
+    return boxLine(box, o, d, inv, pad).first;
+  }
+
+  // boxHitMask's test and the line's entry into the box, tNear (no span
+  // inside the box begins before it, up to a rounding that the prune's
+  // margin of twice the tolerance covers).
+  std::pair<Value *, Value *> boxLine(const ir::Box &box, Value *const o[3], Value *const d[3],
+                                      Value *const inv[3], Value *const *pad = nullptr) {
     const double inf = INFINITY;
     Value *tNear = splat(-inf), *tFar = splat(inf);
     Value *outside = nullptr;
@@ -877,7 +1061,7 @@ private:
     Value *finite = B.CreateFCmpOLT(m, splat(inf));
     Value *close = B.CreateNot(B.CreateFCmpOGT(B.CreateFSub(tNear, tFar), B.CreateFMul(splat(slack), m)));
     Value *meets = B.CreateOr(B.CreateFCmpOLE(tNear, tFar), B.CreateAnd(finite, close));
-    return B.CreateAnd(meets, B.CreateNot(outside));
+    return {B.CreateAnd(meets, B.CreateNot(outside)), tNear};
   }
 
   Value *maskWord(Value *lanes) {

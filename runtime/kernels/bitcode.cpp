@@ -101,6 +101,9 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
                                          int32_t *tag, int32_t *entering) {                   \
     return firstCrossing<T>(static_cast<const Span<T> *>(s), n, tmin, extent, tag, entering); \
   }                                                                                           \
+  extern "C" int32_t csgc_k_past_crossing_##S(T best, T tNear, T extent) {                   \
+    return pastCrossing<T>(best, tNear, extent) ? 1 : 0;                                      \
+  }                                                                                           \
   extern "C" int32_t csgc_k_crossing_list_##S(const void *s, int32_t n, T tmin, T extent,     \
                                               T *ts, int32_t *tags, int32_t *entering) {      \
     return crossingList<T>(static_cast<const Span<T> *>(s), n, tmin, extent, ts, tags,        \

@@ -94,6 +94,12 @@ int32_t spanDifference(const Span<T> *a, int32_t na, const Span<T> *b, int32_t n
 template <class T>
 T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
                 int32_t *entering);
+// Whether spans that all begin at or after tNear (a box's entry) leave a
+// union's first crossing `best` as it is, however they merge: they begin
+// more than twice the tolerance after it, a gap no regularization closes.
+// Never while no crossing is found (best = +inf). Where only the first
+// crossing is asked for, the BVH walks skip such boxes.
+template <class T> bool pastCrossing(T best, T tNear, T extent);
 
 // Whether the whole line o + t d (t in R) misses the box [lo, hi] (which may
 // have infinite sides), by IEEE-robust slabs (Williams et al.). A box the line

@@ -143,6 +143,13 @@ T firstCrossing(const Span<T> *s, int32_t n, T tmin, T extent, int32_t *tag,
   return inf;
 }
 
+template <class T> inline bool pastCrossing(T best, T tNear, T extent) {
+  if (!(best < detail::inf<T>()) || !(tNear > best))
+    return false;
+  T m = detail::maxOf(detail::absOf(best), detail::absOf(tNear));
+  return tNear - best > 2 * tolerance(m, extent);
+}
+
 // The crossings of a span list at or after tmin, in ascending order, as
 // add(t, tag, entering): the span ends at or above tmin - tol with a part
 // (tag >= 0), infinite ends left out. The caller reports an end below tmin as

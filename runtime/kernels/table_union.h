@@ -213,12 +213,7 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
   if (u.frame)
     boxes.widen(pad);
 
-  auto pruned = [&](T tNear) CSGC_INLINE {
-    if (!(best < inf) || !(tNear > best))
-      return false;
-    T m = detail::maxOf(detail::absOf(best), detail::absOf(tNear));
-    return tNear - best > 2 * tolerance(m, extent);
-  };
+  auto pruned = [&](T tNear) CSGC_INLINE { return pastCrossing(best, tNear, extent); };
   auto childSpan = [&](int32_t k, Span<T> &s) CSGC_INLINE {
     if constexpr (Kind == kTableSpheres)
       return detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o, d, extent, s);

@@ -598,3 +598,45 @@ TEST_CASE("jit: a table union's crossing that moves past boxes put aside", "[jit
     CHECK(j.phi_f64(j.self, o, back, 0) == Approx(o[0] + 0.06).margin(0.01)); // through the first
   }
 }
+
+TEST_CASE("jit: the scalar walk of a root BVH union, nearest box first, keeps the crossing that moves past a skipped box",
+          "[jit]") {
+  // Along the x axis: A = [0, 1] (the ray starts inside it), P = [1.2, 2.5]
+  // and B = [0.9, 1.3], B tall in y so that the BVH puts A and P (each with
+  // small balls, in nodes of their own) under one node and B under another
+  // with balls far up in y (a union of boxes and balls: unrolled, not a
+  // table). The walk meets A's node first (crossing: A's end, x = 1), skips
+  // P's as past it, then merges B, which carries the crossing to 1.3, past
+  // P's start: P counts again and the crossing is P's end, 2.5.
+  SceneBuilder b;
+  std::vector<int> kids{b.box({0, -0.1, -0.1}, {1, 0.1, 0.1}), b.box({1.2, -0.1, -0.1}, {2.5, 0.1, 0.1}),
+                        b.box({0.9, -0.1, -0.1}, {1.3, 6.1, 0.1})};
+  for (double x : {0.2, 0.4, 1.8, 2.1}) // small balls: A's and P's neighbours in BVH nodes of their own
+    kids.push_back(b.sphere({x, 0, 0}, 0.08));
+  for (int i = 0; i < 6; ++i)
+    kids.push_back(b.sphere({1, 5 + 0.5 * i, 0}, 0.1));
+  b.unite(kids);
+  ir::Scene scene = b.finish(-1, "a crossing carried past a skipped box");
+  ir::buildBvhs(scene);
+  REQUIRE(!scene.nodes[scene.root].bvh.empty());
+  REQUIRE(jit::unrolledLeaves(scene) == kids.size());
+  std::string error;
+  auto jit = jit::compileScene(scene, {}, &error);
+  REQUIRE(jit);
+  auto ref = makeInterpreterBackend(scene);
+  const csgc_scene &j = jit->table(), &r = ref->table();
+  for (double x0 : {0.05, 0.5, 0.95}) {
+    INFO("from x = " << x0);
+    const double o[3] = {x0, 0, 0}, d[3] = {1, 0, 0};
+    CHECK(j.phi_f64(j.self, o, d, 0) == r.phi_f64(r.self, o, d, 0));
+    CHECK(j.phi_f64(j.self, o, d, 0) == Approx(2.5 - x0));
+    csgc_hit_f64 hj{}, hr{};
+    CHECK(j.hit_f64(j.self, o, d, 0, &hj) == r.hit_f64(r.self, o, d, 0, &hr));
+    CHECK(hj.t == hr.t);
+    CHECK(hj.leaf == 1); // P's end
+    CHECK(hr.leaf == 1);
+    const float of[3] = {float(x0), 0, 0}, df[3] = {1, 0, 0};
+    CHECK(j.phi_f32(j.self, of, df, 0) == r.phi_f32(r.self, of, df, 0));
+    CHECK(j.phi_f32(j.self, of, df, 0) == Approx(2.5 - x0));
+  }
+}
