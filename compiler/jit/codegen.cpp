@@ -515,7 +515,7 @@ private:
       return node(ch[0], dest, covered);
     if (GlobalVariable *table = tableOf[&n - S.nodes.data()]; table && scalarEval)
       return tableUnion(n, table, dest); // (the packets' batch walks it unrolled)
-    if (unrollsBvh(n) && scalarEval && &n - S.nodes.data() == S.root)
+    if (unrollsBvh(n) && scalarEval && &n - S.nodes.data() == S.root && !n.wideBvh.empty())
       return bvhWalk(n, dest, covered);
     if (unrollsBvh(n))
       return bvhUnion(n, dest, covered);
@@ -806,40 +806,20 @@ private:
     }
   }
 
-  // The scene's root union through its BVH in the scalar eval: nearest box
-  // first (a stack of BVH nodes and their entries; a switch on the node
-  // popped runs its code: its children's box tests, or its items), and
-  // where only the first crossing is asked for (firstOnly, phi and hit),
-  // children merged as they come and a node whose box is entered past the
-  // crossing found so far skipped (kernels::pastCrossing, the
-  // interpreter's prune). The crossing moves later only where a merge
-  // extends the span it ends; if it moved past a skipped box, eval runs
-  // again without skipping, so the answer is always the whole union's.
-  // Box tests and items are bvhNode()'s; only their order differs.
+  // The scene's root union through its wide BVH (ir::Node::wideBvh, as the
+  // interpreter walks it) in the scalar eval: nearest box first (a stack of
+  // nodes and items with their entries; a switch on the one popped runs its
+  // code: a node's children's boxes tested side by side, or an item), and
+  // where only the first crossing is asked for (firstOnly: phi and hit),
+  // children merged as they come and an entry past the crossing found so far
+  // skipped (kernels::pastCrossing, the interpreter's prune). The crossing
+  // moves later only where a merge extends the span it ends; if it moved
+  // past a skipped entry, eval runs again unpruned, so the answer is always
+  // the whole union's.
   Value *bvhWalk(const ir::Node &n, Value *dest, const ir::Box *covered) {
     const int cap = capacity[&n - S.nodes.data()];
-    const int count = static_cast<int>(n.bvh.size());
-    // Per BVH node, as bvhNode() decides: whether its box is tested, and the
-    // world box its items are covered by.
-    std::vector<char> tested(count, 0);
-    std::vector<const ir::Box *> itemsCovered(count, nullptr);
-    int depth = 0;
-    std::function<void(int, const ir::Box *, const ir::Box *, int)> plan = [&](int b, const ir::Box *cov,
-                                                                              const ir::Box *frameCov, int level) {
-      depth = std::max(depth, level);
-      const ir::Box &box = walkBox(n, b);
-      const ir::Box *&above = n.bvhFramed() ? frameCov : cov;
-      tested[b] = testsBvhBox(box, above);
-      if (tested[b])
-        above = &box;
-      itemsCovered[b] = cov;
-      if (n.bvh[b].count == 0) {
-        plan(n.bvh[b].left, cov, frameCov, level + 1);
-        plan(n.bvh[b].right, cov, frameCov, level + 1);
-      }
-    };
-    plan(0, covered, nullptr, 1);
-
+    const int nodes = static_cast<int>(n.wideBvh.size()), items = static_cast<int>(n.bvhItems.size());
+    constexpr int kArity = ir::kWideBvhArity;
     Accumulator a{stackArray(ptr, 1, "acc"), stackArray(ptr, 1, "acc.tmp"), stackArray(i32, 1, "acc.count")};
     a.prune = stackArray(i32, 1, "acc.prune");
     a.best = stackArray(T, 1, "acc.best");
@@ -856,7 +836,7 @@ private:
     if (n.bvhFramed())
       frame = frameLine(n, ray, dir);
     // The line as the loop's code reads it: from a copy through an opaque
-    // pointer, renewed at every step, so that no node's box test or item is
+    // pointer, renewed at every step, so that no node's box tests or item is
     // hoisted out of the loop (LICM would compute every one of them for
     // every ray: they depend on the line alone).
     Value *line = stackArray(T, 21, "walk.line");
@@ -867,25 +847,31 @@ private:
         store(slots[g][c], line, 3 * g + c);
     Value *const saved[9] = {ray[0], ray[1], ray[2], dir[0], dir[1], dir[2], inv[0], inv[1], inv[2]};
     Value *const savedO = rayO, *const savedD = rayD;
-    auto boxOf = [&](int b) {
-      return frame ? boxLine(walkBox(n, b), frame->o, frame->d, frame->inv, frame->pad)
-                   : boxLine(walkBox(n, b), ray, dir, inv);
+    // The walk's boxes: a wide node's (world or frame), an item's (its
+    // node's world box, or its frame box).
+    auto nodeBox = [&](int j) -> const ir::Box & { return n.bvhFramed() ? n.bvhFrame->wideBoxes[j] : n.wideBvh[j].box; };
+    auto itemBox = [&](int k) -> const ir::Box & {
+      return n.bvhFramed() ? n.bvhFrame->itemBoxes[k] : S.nodes[n.bvhItems[k]].bounds;
     };
-    Value *ids = stackArray(i32, depth + 2, "bvh.ids"), *nears = stackArray(T, depth + 2, "bvh.nears");
+    // An item's world box was tested with it when unframed.
+    auto itemCovered = [&](int k) { return n.bvhFramed() ? covered : &S.nodes[n.bvhItems[k]].bounds; };
+    const int stackSize = (kArity - 1) * std::max(n.wideBvhDepth, 1) + 2;
+    Value *ids = stackArray(i32, stackSize, "bvh.ids"), *nears = stackArray(T, stackSize, "bvh.nears");
     Value *top = stackArray(i32, 1, "bvh.top");
-    // Pushes (b, near) when `meets`.
-    auto push = [&](Value *b, Value *near, Value *meets) {
+    // Pushes (id, near) when `meets`.
+    auto push = [&](Value *id, Value *near, Value *meets) {
       Value *at = B.CreateLoad(i32, top);
-      B.CreateStore(b, elem(ids, i32, at));
+      B.CreateStore(id, elem(ids, i32, at));
       B.CreateStore(near, elem(nears, T, at));
       B.CreateStore(B.CreateAdd(at, B.CreateZExt(meets, i32)), top);
     };
     B.CreateStore(int32(0), top);
-    if (tested[0]) {
-      auto [meets, near] = boxOf(0);
-      push(int32(0), near, meets);
-    } else {
+    if (!n.bvhFramed() && covered && sameBox(*covered, nodeBox(0))) {
       push(int32(0), lit(-INFINITY), B.getTrue());
+    } else {
+      auto [meets, near] = frame ? boxLine(nodeBox(0), frame->o, frame->d, frame->inv, frame->pad)
+                                 : boxLine(nodeBox(0), ray, dir, inv);
+      push(int32(0), near, meets);
     }
     BasicBlock *head = BasicBlock::Create(C, "walk", F), *pop = BasicBlock::Create(C, "walk.pop", F);
     BasicBlock *visit = BasicBlock::Create(C, "walk.visit", F), *skip = BasicBlock::Create(C, "walk.skip", F);
@@ -915,30 +901,64 @@ private:
     B.CreateStore(B.CreateSelect(B.CreateFCmpOLT(near, skipped), near, skipped), a.skipped);
     B.CreateBr(head);
     B.SetInsertPoint(visit);
-    SwitchInst *sw = B.CreateSwitch(id, head, static_cast<unsigned>(count));
-    for (int b = 0; b < count; ++b) {
-      const ir::BvhNode &bn = n.bvh[b];
+    // Ids: wide node j is j, item k is nodes + k.
+    SwitchInst *sw = B.CreateSwitch(id, head, static_cast<unsigned>(nodes + items));
+    for (int j = 0; j < nodes; ++j) {
+      const ir::WideBvhNode &w = n.wideBvh[j];
       BasicBlock *bb = BasicBlock::Create(C, "walk.node", F);
-      sw->addCase(cast<ConstantInt>(int32(b)), bb);
+      sw->addCase(cast<ConstantInt>(int32(j)), bb);
       B.SetInsertPoint(bb);
-      if (bn.count == 0) { // the children, the nearer popped first
-        auto child = [&](int c) -> std::pair<Value *, Value *> {
-          if (tested[c])
-            return boxOf(c);
-          return {B.getTrue(), near};
-        };
-        auto [lm, ln] = child(bn.left);
-        auto [rm, rn] = child(bn.right);
-        Value *leftFirst = B.CreateNot(B.CreateFCmpOLT(rn, ln));
-        push(B.CreateSelect(leftFirst, int32(bn.right), int32(bn.left)), B.CreateSelect(leftFirst, rn, ln),
-             B.CreateSelect(leftFirst, rm, lm));
-        push(B.CreateSelect(leftFirst, int32(bn.left), int32(bn.right)), B.CreateSelect(leftFirst, ln, rn),
-             B.CreateSelect(leftFirst, lm, rm));
-        B.CreateBr(head);
-        continue;
+      // The children's boxes side by side (an unused lane: an empty box).
+      const int saveVw = vw;
+      vw = kArity;
+      Value *lo[3], *hi[3], *o4[3], *d4[3], *inv4[3], *pad4[3];
+      for (int c = 0; c < 3; ++c) {
+        std::vector<Constant *> l, h;
+        for (int i = 0; i < kArity; ++i) {
+          const ir::Box *box = i >= w.count ? nullptr : w.child[i] < 0 ? &itemBox(-w.child[i] - 1) : &nodeBox(w.child[i]);
+          l.push_back(ConstantFP::get(T, box ? boxLo(*box, c) : INFINITY));
+          h.push_back(ConstantFP::get(T, box ? boxHi(*box, c) : -INFINITY));
+        }
+        lo[c] = ConstantVector::get(l);
+        hi[c] = ConstantVector::get(h);
+        o4[c] = B.CreateVectorSplat(kArity, frame ? frame->o[c] : ray[c]);
+        d4[c] = B.CreateVectorSplat(kArity, frame ? frame->d[c] : dir[c]);
+        inv4[c] = B.CreateVectorSplat(kArity, frame ? frame->inv[c] : inv[c]);
+        pad4[c] = frame ? B.CreateVectorSplat(kArity, frame->pad[c]) : nullptr;
       }
-      for (int item = bn.first; item < bn.first + bn.count; ++item)
-        mergeItem(n.bvhItems[item], itemsCovered[b], a);
+      auto [meets, nearV] = boxLineOf(lo, hi, o4, d4, inv4, frame ? pad4 : nullptr);
+      vw = saveVw;
+      // Sorted by entry, farthest first (a sorting network), then pushed:
+      // the nearest is popped next.
+      struct Entry {
+        Value *near, *id, *meets;
+      };
+      std::vector<Entry> e;
+      for (int i = 0; i < w.count; ++i)
+        e.push_back({B.CreateExtractElement(nearV, uint64_t(i)),
+                     int32(w.child[i] < 0 ? nodes + (-w.child[i] - 1) : w.child[i]),
+                     B.CreateExtractElement(meets, uint64_t(i))});
+      auto order = [&](size_t x, size_t y) { // e[x] no nearer than e[y]
+        if (y >= e.size())
+          return;
+        Value *swap = B.CreateFCmpOLT(e[x].near, e[y].near);
+        Entry ex = e[x], ey = e[y];
+        e[x] = {B.CreateSelect(swap, ey.near, ex.near), B.CreateSelect(swap, ey.id, ex.id),
+                B.CreateSelect(swap, ey.meets, ex.meets)};
+        e[y] = {B.CreateSelect(swap, ex.near, ey.near), B.CreateSelect(swap, ex.id, ey.id),
+                B.CreateSelect(swap, ex.meets, ey.meets)};
+      };
+      static_assert(kArity == 4, "the sorting network is for four children");
+      order(0, 1), order(2, 3), order(0, 2), order(1, 3), order(1, 2);
+      for (const Entry &x : e)
+        push(x.id, x.near, x.meets);
+      B.CreateBr(head);
+    }
+    for (int item = 0; item < items; ++item) {
+      BasicBlock *bb = BasicBlock::Create(C, "walk.item", F);
+      sw->addCase(cast<ConstantInt>(int32(nodes + item)), bb);
+      B.SetInsertPoint(bb);
+      mergeItem(n.bvhItems[item], itemCovered(item), a);
       B.CreateBr(head);
     }
     for (int c = 0; c < 3; ++c)
@@ -946,7 +966,7 @@ private:
     rayO = savedO;
     rayD = savedD;
     B.SetInsertPoint(done);
-    // A skipped box the crossing has since moved past: the whole union again.
+    // A skipped entry the crossing has since moved past: the whole union again.
     skipped = B.CreateLoad(T, a.skipped);
     Value *moved = B.CreateICmpEQ(B.CreateCall(k.pastCrossing, {B.CreateLoad(T, a.best), skipped, extent()}), int32(0));
     BasicBlock *redo = BasicBlock::Create(C, "walk.redo", F), *walked = BasicBlock::Create(C, "walk.walked", F);
@@ -1030,11 +1050,22 @@ private:
   // margin of twice the tolerance covers).
   std::pair<Value *, Value *> boxLine(const ir::Box &box, Value *const o[3], Value *const d[3],
                                       Value *const inv[3], Value *const *pad = nullptr) {
+    Value *lo[3], *hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = splat(boxLo(box, k));
+      hi[k] = splat(boxHi(box, k));
+    }
+    return boxLineOf(lo, hi, o, d, inv, pad);
+  }
+
+  // boxLine for the box [lo, hi] given lane by lane (vw lanes).
+  std::pair<Value *, Value *> boxLineOf(Value *const boxLo[3], Value *const boxHi[3], Value *const o[3],
+                                        Value *const d[3], Value *const inv[3], Value *const *pad) {
     const double inf = INFINITY;
     Value *tNear = splat(-inf), *tFar = splat(inf);
     Value *outside = nullptr;
     for (int k = 0; k < 3; ++k) {
-      Value *lo = splat(boxLo(box, k)), *hi = splat(boxHi(box, k));
+      Value *lo = boxLo[k], *hi = boxHi[k];
       if (pad) {
         lo = B.CreateFSub(lo, pad[k]);
         hi = B.CreateFAdd(hi, pad[k]);
