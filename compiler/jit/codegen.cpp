@@ -855,7 +855,8 @@ private:
     };
     // An item's world box was tested with it when unframed.
     auto itemCovered = [&](int k) { return n.bvhFramed() ? covered : &S.nodes[n.bvhItems[k]].bounds; };
-    const int stackSize = (kArity - 1) * std::max(n.wideBvhDepth, 1) + 2;
+    // (Each node popped makes room for at most arity - 1 more: the table walk's bound.)
+    const int stackSize = static_cast<int>(kernels::tableStackEntries(n.wideBvhDepth));
     Value *ids = stackArray(i32, stackSize, "bvh.ids"), *nears = stackArray(T, stackSize, "bvh.nears");
     Value *top = stackArray(i32, 1, "bvh.top");
     // Pushes (id, near) when `meets`.
