@@ -141,12 +141,14 @@ CSGC_UNROLL
   // detail::push for the lanes in `active`, where no lane's count exceeds
   // `most` (a constant bound: positions past it are not touched); lastT1
   // holds the t1 of each lane's last span (where the count is not 0).
+  // With `ties`, detail::push's union rule: an equal end keeps the lower tag.
   [[gnu::always_inline]] static void push(const List &out, I &n, V &lastT1, I active, V t0, I tag0, V t1, I tag1,
-                                          T extent, int most) {
+                                          T extent, int most, bool ties = false) {
     const I keep = active & ~spanShort(t0, t1, extent);
     const I last = sub(n, splatI(1));
     const I closed = I(n > 0) & gapClosed(lastT1, t0, extent);
     const I extend = keep & closed & I(t1 > lastT1);
+    const I tie = ties ? keep & closed & I(t1 == lastT1) : I{};
     const I append = keep & ~closed;
     lastT1 = (extend | append) ? t1 : lastT1;
     const int positions = most < out.cap ? most + 1 : out.cap;
@@ -158,7 +160,9 @@ CSGC_UNROLL
       store(t0p, atNew ? t0 : loadV(t0p));
       store(g0p, atNew ? tag0 : loadI(g0p));
       store(t1p, (atNew | atLast) ? t1 : loadV(t1p));
-      store(g1p, (atNew | atLast) ? tag1 : loadI(g1p));
+      const I g1 = loadI(g1p);
+      const I lower = ties ? tie & I(last == p) & I(tag1 < g1) : I{};
+      store(g1p, (atNew | atLast | lower) ? tag1 : g1);
     }
     n = sub(n, append); // + 1 where appended
   }
@@ -180,11 +184,12 @@ CSGC_UNROLL
       if (!any(active))
         continue;
       const V a0 = fetch(a.t0, i, ca), b0 = fetch(b.t0, j, cb);
-      const I takeA = ~moreB | (moreA & I(a0 <= b0));
+      const I ga0 = fetch(a.tag0, i, ca), gb0 = fetch(b.tag0, j, cb);
+      const I takeA = ~moreB | (moreA & (I(a0 < b0) | (I(a0 == b0) & I(ga0 <= gb0))));
       const auto t1 = takeA ? fetch(a.t1, i, ca) : fetch(b.t1, j, cb);
-      const I g0 = takeA ? fetch(a.tag0, i, ca) : fetch(b.tag0, j, cb);
+      const I g0 = takeA ? ga0 : gb0;
       const I g1 = takeA ? fetch(a.tag1, i, ca) : fetch(b.tag1, j, cb);
-      push(out, n, last, active, takeA ? a0 : b0, g0, t1, g1, extent, step);
+      push(out, n, last, active, takeA ? a0 : b0, g0, t1, g1, extent, step, true);
       i = sub(i, active & takeA);
       j = sub(j, active & ~takeA);
     }

@@ -35,13 +35,19 @@ template <class T> inline T slabEnd(T offset, T inv) {
 // Ends taken from a subtracted child face the other way.
 inline int32_t flipTag(int32_t tag) { return tag < 0 ? tag : (tag ^ 1); }
 
+// `ties`: where t1 equals the end it joins, the lower tag ends the span
+// (the union's rule, which makes its tags independent of the order its
+// operands come in; the other booleans keep the first).
 template <class T>
-inline int32_t push(Span<T> *out, int32_t n, T t0, int32_t tag0, T t1, int32_t tag1, T extent) {
+inline int32_t push(Span<T> *out, int32_t n, T t0, int32_t tag0, T t1, int32_t tag1, T extent,
+                    bool ties = false) {
   if (spanShort(t0, t1, extent))
     return n;
   if (n > 0 && gapClosed(out[n - 1].t1, t0, extent)) {
     if (t1 > out[n - 1].t1) {
       out[n - 1].t1 = t1;
+      out[n - 1].tag1 = tag1;
+    } else if (ties && t1 == out[n - 1].t1 && tag1 < out[n - 1].tag1) {
       out[n - 1].tag1 = tag1;
     }
     return n;
@@ -59,11 +65,16 @@ template <class T>
 int32_t spanUnion(const Span<T> *a, int32_t na, const Span<T> *b, int32_t nb, Span<T> *out,
                   T extent) {
   int32_t i = 0, j = 0, n = 0;
-  // Merge by start; push() joins whatever overlaps or nearly touches.
+  // Merge by start, and by the lower tag at equal starts; push() joins
+  // whatever overlaps or nearly touches, ending a span at the latest end
+  // with the lower tag at equal ends. So a span's start is its earliest one
+  // with the lowest tag, its end the latest with the lowest tag, whatever
+  // the order of the operands and of the unions that made them: the walks
+  // that merge children nearest first give the fold's tags.
   while (i < na || j < nb) {
-    bool takeA = j >= nb || (i < na && a[i].t0 <= b[j].t0);
+    bool takeA = j >= nb || (i < na && (a[i].t0 < b[j].t0 || (a[i].t0 == b[j].t0 && a[i].tag0 <= b[j].tag0)));
     const Span<T> &s = takeA ? a[i++] : b[j++];
-    n = detail::push(out, n, s.t0, s.tag0, s.t1, s.tag1, extent);
+    n = detail::push(out, n, s.t0, s.tag0, s.t1, s.tag1, extent, true);
   }
   return n;
 }

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -133,6 +134,69 @@ TEMPLATE_TEST_CASE("kernels: regularization on both sides of the tolerance", "[k
     CHECK(convexEnd(s, extent));
     convexBegin(s);
     CHECK(convexEnd(s, extent)); // the whole line
+  }
+}
+
+TEMPLATE_TEST_CASE("kernels: a union's spans and tags do not depend on the order of its operands", "[kernels]", float,
+                   double, long double) {
+  // Children merged in any order (the BVH walks merge them nearest first,
+  // the fold in the scene's order, the packets lane by lane) give the same
+  // list, tags included: at equal starts and at equal ends the lower tag.
+  using T = TestType;
+  const T extent = 4, tol = tolerance(T(1), extent);
+  SECTION("equal ends: the lower tag, however the union was grouped") {
+    const std::vector<Span<T>> a{sp<T>(0, 3, 1, 11)}, b{sp<T>(1, 5, 2, 12)}, c{sp<T>(T(0.5), 5, 3, 13)};
+    for (const auto &u : {run<T>(U, run<T>(U, a, b), c), run<T>(U, run<T>(U, a, c), b), run<T>(U, run<T>(U, b, c), a),
+                          run<T>(U, c, run<T>(U, b, a))}) {
+      REQUIRE(u.size() == 1);
+      CHECK(u[0].t0 == 0);
+      CHECK(u[0].tag0 == 1);
+      CHECK(u[0].t1 == 5);
+      CHECK(u[0].tag1 == 12);
+    }
+  }
+  SECTION("equal starts: the lower tag") {
+    const std::vector<Span<T>> a{sp<T>(1, 2, 7, 17)}, b{sp<T>(1, 3, 4, 14)};
+    for (const auto &u : {run<T>(U, a, b), run<T>(U, b, a)}) {
+      REQUIRE(u.size() == 1);
+      CHECK(u[0].tag0 == 4);
+      CHECK(u[0].tag1 == 14);
+    }
+  }
+  SECTION("random children on a grid (ties everywhere), merged in random orders") {
+    std::mt19937 rng(3);
+    auto end = [&] { return T(int(rng() % 13) - 6) / 4 + (rng() % 4 == 0 ? tol * T(int(rng() % 5) - 2) / 2 : T(0)); };
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<std::vector<Span<T>>> kids;
+      int tag = 0;
+      for (int k = 0; k < 6; ++k) {
+        T x = end(), y = end();
+        if (y < x)
+          std::swap(x, y);
+        if (detail::spanShort(x, y, extent))
+          continue;
+        kids.push_back({sp<T>(x, y, tag, tag + 1)});
+        tag += 2;
+      }
+      std::vector<Span<T>> first;
+      for (int order = 0; order < 6; ++order) {
+        std::shuffle(kids.begin(), kids.end(), rng);
+        std::vector<Span<T>> acc;
+        for (const auto &k : kids)
+          acc = run<T>(U, acc, k, extent);
+        if (order == 0) {
+          first = acc;
+          continue;
+        }
+        REQUIRE(acc.size() == first.size());
+        for (size_t i = 0; i < acc.size(); ++i) {
+          CHECK(acc[i].t0 == first[i].t0);
+          CHECK(acc[i].t1 == first[i].t1);
+          CHECK(acc[i].tag0 == first[i].tag0);
+          CHECK(acc[i].tag1 == first[i].tag1);
+        }
+      }
+    }
   }
 }
 
