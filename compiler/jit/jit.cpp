@@ -292,7 +292,7 @@ private:
     if (!tm)
       return tm.takeError();
     (*tm)->setOptLevel(codegenLevel(optLevel));
-    auto context = std::make_unique<LLVMContext>();
+    auto context = makeContext();
     CodegenOptions cg = codegenOptions(target_, opt_, "csgc_scene");
     cg.jitThunks = true;
     // Tier-0 code calls csgc's own compiled table walks (no compile cost);
@@ -430,7 +430,7 @@ Expected<Compiled> compileForTarget(const ir::Scene &scene, const JitOptions &op
   if (!tm)
     return tm.takeError();
   c.tm = std::move(*tm);
-  c.context = std::make_unique<LLVMContext>();
+  c.context = makeContext();
   CodegenOptions cg = codegenOptions(c.target, opt, prefix);
   cg.f32 = f32;
   cg.f64 = f64;

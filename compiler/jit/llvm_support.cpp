@@ -1,12 +1,26 @@
 // llvm_support.cpp: see llvm_support.h.
 #include "compiler/jit/llvm_support.h"
 
+#include <llvm/IR/DiagnosticHandler.h>
+#include <llvm/IR/DiagnosticInfo.h>
 #include <llvm/Passes/PassBuilder.h>
 #include <llvm/Transforms/IPO/GlobalDCE.h>
 
 namespace csgc::jit {
 
 using namespace llvm;
+
+namespace {
+struct QuietDiagnostics : DiagnosticHandler {
+  bool handleDiagnostics(const DiagnosticInfo &di) override { return di.getSeverity() != DS_Error; }
+};
+} // namespace
+
+std::unique_ptr<LLVMContext> makeContext() {
+  auto c = std::make_unique<LLVMContext>();
+  c->setDiagnosticHandler(std::make_unique<QuietDiagnostics>());
+  return c;
+}
 
 TargetOptions targetOptions(bool fma) {
   TargetOptions to;

@@ -2,16 +2,22 @@
 // compiler/jit: it includes LLVM headers, so nothing outside includes it).
 //
 // One place for the numerics policy of NUMERICS.md as LLVM sees it (FMA
-// contraction only when asked for), the optimization-level mapping, and the
-// new pass manager's pipeline set-up.
+// contraction only when asked for), the optimization-level mapping, the
+// new pass manager's pipeline set-up, and the contexts modules are made in.
 #pragma once
 
+#include <llvm/IR/LLVMContext.h>
 #include <llvm/IR/Module.h>
 #include <llvm/Support/CodeGen.h>
 #include <llvm/Target/TargetMachine.h>
 #include <llvm/Target/TargetOptions.h>
 
 namespace csgc::jit {
+
+// A context whose remarks and warnings (the optimizer's "loop not
+// vectorized" for a target without vectors) are dropped, not printed to
+// stderr: library code never prints. Errors keep LLVM's handling.
+std::unique_ptr<llvm::LLVMContext> makeContext();
 
 // Strict: never fuse a*b+c unless the FMA mode asked for it.
 llvm::TargetOptions targetOptions(bool fma);

@@ -227,7 +227,7 @@ Expected<std::unique_ptr<SdfProgram>> compileSdfImpl(const ir::Scene &scene, con
   auto jtmb = targetBuilder(opt);
   if (!jtmb)
     return jtmb.takeError();
-  auto context = std::make_unique<LLVMContext>();
+  auto context = makeContext();
   auto m = optimizedModule(*context, scene, opt, *jtmb);
   if (!m)
     return m.takeError();
@@ -268,8 +268,8 @@ std::string emitSdfLlvmIr(const ir::Scene &scene, const JitOptions &opt, std::st
       *error = toString(jtmb.takeError());
     return {};
   }
-  LLVMContext context;
-  auto m = optimizedModule(context, scene, opt, *jtmb);
+  auto context = makeContext();
+  auto m = optimizedModule(*context, scene, opt, *jtmb);
   if (!m) {
     if (error)
       *error = toString(m.takeError());

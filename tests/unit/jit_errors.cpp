@@ -5,6 +5,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
 using namespace csgc;
 using namespace csgc::test;
 
@@ -84,4 +88,36 @@ TEST_CASE("jit: optimized IR keeps IEEE semantics", "[jit]") {
   std::string irFma = jit::emitLlvmIr(scene, fma, &error);
   CHECK((irFma.find(" contract ") != std::string::npos || irFma.find("fmuladd") != std::string::npos));
   CHECK(irFma.find(" nnan ") == std::string::npos);
+}
+
+TEST_CASE("jit: compiling prints nothing, whatever the optimizer has to remark", "[jit]") {
+  // For a baseline x86-64 (no vectors wider than SSE2) the optimizer cannot
+  // widen the packets' lane loops as asked and says so in remarks ("loop not
+  // vectorized"); library code never prints, so they are dropped.
+  const std::vector<ir::Scene> scenes = jitTestScenes();
+  const auto dir = std::filesystem::temp_directory_path() / ("csgc_quiet_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  std::FILE *capture = std::tmpfile();
+  REQUIRE(capture);
+  ::dup2(::fileno(capture), 2);
+  bool wrote = true;
+  std::string error;
+  for (const ir::Scene &scene : scenes) {
+    jit::ObjectOptions opt;
+    opt.objectPath = (dir / "scene.o").string();
+    opt.headerPath = (dir / "scene.h").string();
+    opt.jit.cpu = "x86-64";
+    wrote = jit::writeObject(scene, opt, &error) && wrote;
+  }
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  const long printed = std::ftell(capture) >= 0 ? (std::fseek(capture, 0, SEEK_END), std::ftell(capture)) : -1;
+  std::fclose(capture);
+  std::filesystem::remove_all(dir);
+  INFO(error);
+  CHECK(wrote);
+  CHECK(printed == 0);
 }
