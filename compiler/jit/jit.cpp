@@ -232,7 +232,8 @@ public:
       consumeError(compiled.takeError());
       void *interp = fallback(e, f32);
       void *none = nullptr;
-      slot.compare_exchange_strong(none, interp, std::memory_order_acq_rel);
+      if (slot.compare_exchange_strong(none, interp, std::memory_order_acq_rel))
+        ++fallbacks_;
       return slot.load(std::memory_order_acquire);
     }
     return *compiled;
@@ -281,6 +282,8 @@ private:
 public:
   // Groups tiered up (their optimized builds finished, or failed).
   int tierUpsDone() const { return tierUpsDone_.load(); }
+  // Entry points the interpreter answers for (their compile failed).
+  int fallbacks() const { return fallbacks_.load(); }
 
 private:
 
@@ -386,6 +389,7 @@ private:
   unsigned tieredUp_[2] = {0, 0};
   std::vector<std::thread> tierUps_;
   std::atomic<int> tierUpsDone_{0};
+  mutable std::atomic<int> fallbacks_{0};
   mutable std::atomic<void *> slots_[2][kEntryCount] = {};
   mutable std::once_flag interpOnce_;
   mutable std::unique_ptr<Backend> interp_;
@@ -397,6 +401,11 @@ private:
 int tierUpsDone(const Backend &backend) {
   auto *jit = dynamic_cast<const JitBackend *>(&backend);
   return jit ? jit->tierUpsDone() : 0;
+}
+
+int fallbacksUsed(const Backend &backend) {
+  auto *jit = dynamic_cast<const JitBackend *>(&backend);
+  return jit ? jit->fallbacks() : 0;
 }
 
 namespace {

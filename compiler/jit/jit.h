@@ -49,6 +49,11 @@ size_t unrolledLeaves(const ir::Scene &scene);
 // code so far (0 for any other backend). Tests wait on it.
 int tierUpsDone(const Backend &backend);
 
+// For a JIT backend: how many entry points (of the ten: five per precision)
+// the interpreter answers for because their compile failed, a fallback the
+// answers do not show (0 for any other backend). Tests assert none.
+int fallbacksUsed(const Backend &backend);
+
 struct ObjectOptions {
   std::string objectPath, headerPath;
   std::string prefix = "scene"; // exported names: <prefix>_phi_f64, ...
