@@ -114,8 +114,9 @@ public:
     auto want = [&](int i) { return (opt.entries >> i) & 1u; };
     const bool packets = want(3) || want(4);
     // With a union of kPacketTableMinItems or more as tables, the packet
-    // entry points walk its tables (below that, its BVH unrolled): once for
-    // all lanes where it is the scene (kernels::tablePacketFirst), else by
+    // entry points walk its tables (below that, its BVH in code: walked at
+    // the root, emitPacketWalk; unrolled below): once for all lanes where it
+    // is the scene (kernels::tablePacketFirst), else by
     // the scalar evaluation per lane. A scene that is one table union needs
     // no eval at all: its walks (kernels::tableFirst, tableCrossings,
     // tablePacketFirst) keep buffers that do not grow with the union.
@@ -123,11 +124,13 @@ public:
     const bool needsEval = !rootTable && (want(0) || want(1) || want(2) || (packets && packetTables));
     // A small scene's packets fold every lane's spans at once (packetNode).
     packetLists = packets && !packetTables && (S.root < 0 || packetCapOf(S.root) > 0);
+    // A root hierarchy's packets walk it for all lanes (emitPacketWalk).
+    const bool packetWalk = packets && !packetLists && walksRootPacket();
     Function *eval = needsEval ? emitEval() : nullptr;
-    Function *evalLane = packets && !packetTables && !packetLists ? emitEvalLane() : nullptr;
+    Function *evalLane = packets && !packetTables && !packetLists && !packetWalk ? emitEvalLane() : nullptr;
     Function *prepare = evalLane || packetLists ? emitPreparePacket() : nullptr;
     Function *normal = want(1) || want(2) || want(4) ? emitNormal() : nullptr;
-    packetFirstFn = packetLists ? emitPacketFirst(prepare) : nullptr;
+    packetFirstFn = packetLists ? emitPacketFirst(prepare) : packetWalk ? emitPacketWalk() : nullptr;
     Function *phi = want(0) ? emitPhi(eval) : nullptr;
     Function *hit = want(1) ? emitHit(eval, normal) : nullptr;
     Function *crossings = want(2) ? emitCrossings(eval, normal) : nullptr;
@@ -172,7 +175,9 @@ private:
   std::vector<GlobalVariable *> tableOf;
   bool packetTables = false; // some table union has kPacketTableMinItems children or more
   bool packetLists = false;  // the packets' booleans run on all lanes at once (packetNode)
-  Function *packetFirstFn = nullptr; // then: every lane's first crossing (emitPacketFirst)
+  // Then, or where the packets walk the root hierarchy: every lane's first
+  // crossing (emitPacketFirst, emitPacketWalk).
+  Function *packetFirstFn = nullptr;
   // A table union below the root: phi and hit evaluate in windows
   // (kernels::windowedFirst) of the span of the root's spine leaf, or of the
   // root's box where there is none (the interpreter's firstCrossing).
@@ -806,6 +811,81 @@ private:
     }
   }
 
+  // --- what the walks of a wide BVH share (bvhWalk, emitPacketWalk) ----------
+
+  // The boxes a walk tests: wide node j's (world or frame), item k's (its
+  // node's world box, or its frame box).
+  static const ir::Box &wideNodeBox(const ir::Node &n, int j) {
+    return n.bvhFramed() ? n.bvhFrame->wideBoxes[j] : n.wideBvh[j].box;
+  }
+  const ir::Box &wideItemBox(const ir::Node &n, int k) const {
+    return n.bvhFramed() ? n.bvhFrame->itemBoxes[k] : S.nodes[n.bvhItems[k]].bounds;
+  }
+  // What item k's code takes as tested above it: its world box, tested with
+  // it when unframed; else the union's.
+  const ir::Box *wideItemCovered(const ir::Node &n, int k, const ir::Box *covered) const {
+    return n.bvhFramed() ? covered : &S.nodes[n.bvhItems[k]].bounds;
+  }
+  // A walk's ids: wide node j is j, item k is (nodes + k); child c of a wide
+  // node is the node c >= 0 or the item -c - 1.
+  static int wideChildId(const ir::Node &n, int c) { return c < 0 ? static_cast<int>(n.wideBvh.size()) - c - 1 : c; }
+
+  // The line a walk's loop reads, through a pointer renewed at every step
+  // (an empty inline asm), so that no node's or item's code, which depends
+  // on the line alone, is hoisted out of the loop (LICM would compute every
+  // one of them for every ray).
+  Value *renewedLine(Value *line) {
+    InlineAsm *opaque = InlineAsm::get(FunctionType::get(ptr, {ptr}, false), "", "=r,0", true);
+    return B.CreateCall(opaque, {line});
+  }
+
+  // The loop's head: to `done` when the stack is empty, else pops it: the
+  // index of the entry popped.
+  Value *popOr(Value *top, BasicBlock *done) {
+    Value *at = B.CreateLoad(i32, top);
+    BasicBlock *pop = BasicBlock::Create(C, "walk.pop", F);
+    B.CreateCondBr(B.CreateICmpEQ(at, int32(0)), done, pop);
+    B.SetInsertPoint(pop);
+    Value *last = B.CreateSub(at, int32(1));
+    B.CreateStore(last, top);
+    return last;
+  }
+
+  // The switch on the popped id: each node's and item's code, then back to head.
+  void walkCases(const ir::Node &n, BasicBlock *head, Value *id, const std::function<void(int)> &nodeCase,
+                 const std::function<void(int)> &itemCase) {
+    const int nodes = static_cast<int>(n.wideBvh.size()), items = static_cast<int>(n.bvhItems.size());
+    SwitchInst *sw = B.CreateSwitch(id, head, static_cast<unsigned>(nodes + items));
+    for (int j = 0; j < nodes + items; ++j) {
+      BasicBlock *bb = BasicBlock::Create(C, j < nodes ? "walk.node" : "walk.item", F);
+      sw->addCase(cast<ConstantInt>(int32(j)), bb);
+      B.SetInsertPoint(bb);
+      if (j < nodes)
+        nodeCase(j);
+      else
+        itemCase(j - nodes);
+      B.CreateBr(head);
+    }
+  }
+
+  // A node's children's entries (each its order key first, then what goes
+  // with it) sorted farthest first by a sorting network of selects: pushed
+  // in that order, the nearest is popped next.
+  void sortFarthestFirst(std::vector<std::vector<Value *>> &e) {
+    static_assert(ir::kWideBvhArity == 4, "the sorting network is for four children");
+    auto order = [&](size_t x, size_t y) { // e[x] no nearer than e[y]
+      if (y >= e.size())
+        return;
+      Value *swap = B.CreateFCmpOLT(e[x][0], e[y][0]);
+      for (size_t f = 0; f < e[x].size(); ++f) {
+        Value *vx = e[x][f], *vy = e[y][f];
+        e[x][f] = B.CreateSelect(swap, vy, vx);
+        e[y][f] = B.CreateSelect(swap, vx, vy);
+      }
+    };
+    order(0, 1), order(2, 3), order(0, 2), order(1, 3), order(1, 2);
+  }
+
   // The scene's root union through its wide BVH (ir::Node::wideBvh, as the
   // interpreter walks it) in the scalar eval: nearest box first (a stack of
   // nodes and items with their entries; a switch on the one popped runs its
@@ -818,7 +898,6 @@ private:
   // the whole union's.
   Value *bvhWalk(const ir::Node &n, Value *dest, const ir::Box *covered) {
     const int cap = capacity[&n - S.nodes.data()];
-    const int nodes = static_cast<int>(n.wideBvh.size()), items = static_cast<int>(n.bvhItems.size());
     constexpr int kArity = ir::kWideBvhArity;
     Accumulator a{stackArray(ptr, 1, "acc"), stackArray(ptr, 1, "acc.tmp"), stackArray(i32, 1, "acc.count")};
     a.prune = stackArray(i32, 1, "acc.prune");
@@ -847,14 +926,8 @@ private:
         store(slots[g][c], line, 3 * g + c);
     Value *const saved[9] = {ray[0], ray[1], ray[2], dir[0], dir[1], dir[2], inv[0], inv[1], inv[2]};
     Value *const savedO = rayO, *const savedD = rayD;
-    // The walk's boxes: a wide node's (world or frame), an item's (its
-    // node's world box, or its frame box).
-    auto nodeBox = [&](int j) -> const ir::Box & { return n.bvhFramed() ? n.bvhFrame->wideBoxes[j] : n.wideBvh[j].box; };
-    auto itemBox = [&](int k) -> const ir::Box & {
-      return n.bvhFramed() ? n.bvhFrame->itemBoxes[k] : S.nodes[n.bvhItems[k]].bounds;
-    };
-    // An item's world box was tested with it when unframed.
-    auto itemCovered = [&](int k) { return n.bvhFramed() ? covered : &S.nodes[n.bvhItems[k]].bounds; };
+    auto nodeBox = [&](int j) -> const ir::Box & { return wideNodeBox(n, j); };
+    auto itemBox = [&](int k) -> const ir::Box & { return wideItemBox(n, k); };
     // (Each node popped makes room for at most arity - 1 more: the table walk's bound.)
     const int stackSize = static_cast<int>(kernels::tableStackEntries(n.wideBvhDepth));
     Value *ids = stackArray(i32, stackSize, "bvh.ids"), *nears = stackArray(T, stackSize, "bvh.nears");
@@ -874,25 +947,20 @@ private:
                                  : boxLine(nodeBox(0), ray, dir, inv);
       push(int32(0), near, meets);
     }
-    BasicBlock *head = BasicBlock::Create(C, "walk", F), *pop = BasicBlock::Create(C, "walk.pop", F);
+    BasicBlock *head = BasicBlock::Create(C, "walk", F);
     BasicBlock *visit = BasicBlock::Create(C, "walk.visit", F), *skip = BasicBlock::Create(C, "walk.skip", F);
     BasicBlock *done = BasicBlock::Create(C, "walk.done", F);
     B.CreateBr(head);
     B.SetInsertPoint(head);
     {
-      InlineAsm *opaque = InlineAsm::get(FunctionType::get(ptr, {ptr}, false), "", "=r,0", true);
-      Value *l = B.CreateCall(opaque, {line});
+      Value *l = renewedLine(line);
       for (int g = 0; g < 7; ++g)
         for (int c = 0; c < 3 && slots[g]; ++c)
           slots[g][c] = load(l, 3 * g + c);
       rayO = elem(l, T, 0);
       rayD = elem(l, T, 3);
     }
-    Value *at = B.CreateLoad(i32, top);
-    B.CreateCondBr(B.CreateICmpEQ(at, int32(0)), done, pop);
-    B.SetInsertPoint(pop);
-    Value *last = B.CreateSub(at, int32(1));
-    B.CreateStore(last, top);
+    Value *last = popOr(top, done);
     Value *id = B.CreateLoad(i32, elem(ids, i32, last)), *near = B.CreateLoad(T, elem(nears, T, last));
     Value *past = B.CreateCall(k.pastCrossing, {B.CreateLoad(T, a.best), near, extent()});
     B.CreateCondBr(B.CreateAnd(B.CreateICmpNE(B.CreateLoad(i32, a.prune), int32(0)), B.CreateICmpNE(past, int32(0))),
@@ -902,13 +970,8 @@ private:
     B.CreateStore(B.CreateSelect(B.CreateFCmpOLT(near, skipped), near, skipped), a.skipped);
     B.CreateBr(head);
     B.SetInsertPoint(visit);
-    // Ids: wide node j is j, item k is nodes + k.
-    SwitchInst *sw = B.CreateSwitch(id, head, static_cast<unsigned>(nodes + items));
-    for (int j = 0; j < nodes; ++j) {
+    auto nodeCase = [&](int j) {
       const ir::WideBvhNode &w = n.wideBvh[j];
-      BasicBlock *bb = BasicBlock::Create(C, "walk.node", F);
-      sw->addCase(cast<ConstantInt>(int32(j)), bb);
-      B.SetInsertPoint(bb);
       // The children's boxes side by side (an unused lane: an empty box).
       const int saveVw = vw;
       vw = kArity;
@@ -929,39 +992,16 @@ private:
       }
       auto [meets, nearV] = boxLineOf(lo, hi, o4, d4, inv4, frame ? pad4 : nullptr);
       vw = saveVw;
-      // Sorted by entry, farthest first (a sorting network), then pushed:
-      // the nearest is popped next.
-      struct Entry {
-        Value *near, *id, *meets;
-      };
-      std::vector<Entry> e;
+      // Sorted by entry, farthest first, then pushed: the nearest is popped next.
+      std::vector<std::vector<Value *>> e;
       for (int i = 0; i < w.count; ++i)
-        e.push_back({B.CreateExtractElement(nearV, uint64_t(i)),
-                     int32(w.child[i] < 0 ? nodes + (-w.child[i] - 1) : w.child[i]),
+        e.push_back({B.CreateExtractElement(nearV, uint64_t(i)), int32(wideChildId(n, w.child[i])),
                      B.CreateExtractElement(meets, uint64_t(i))});
-      auto order = [&](size_t x, size_t y) { // e[x] no nearer than e[y]
-        if (y >= e.size())
-          return;
-        Value *swap = B.CreateFCmpOLT(e[x].near, e[y].near);
-        Entry ex = e[x], ey = e[y];
-        e[x] = {B.CreateSelect(swap, ey.near, ex.near), B.CreateSelect(swap, ey.id, ex.id),
-                B.CreateSelect(swap, ey.meets, ex.meets)};
-        e[y] = {B.CreateSelect(swap, ex.near, ey.near), B.CreateSelect(swap, ex.id, ey.id),
-                B.CreateSelect(swap, ex.meets, ey.meets)};
-      };
-      static_assert(kArity == 4, "the sorting network is for four children");
-      order(0, 1), order(2, 3), order(0, 2), order(1, 3), order(1, 2);
-      for (const Entry &x : e)
-        push(x.id, x.near, x.meets);
-      B.CreateBr(head);
-    }
-    for (int item = 0; item < items; ++item) {
-      BasicBlock *bb = BasicBlock::Create(C, "walk.item", F);
-      sw->addCase(cast<ConstantInt>(int32(nodes + item)), bb);
-      B.SetInsertPoint(bb);
-      mergeItem(n.bvhItems[item], itemCovered(item), a);
-      B.CreateBr(head);
-    }
+      sortFarthestFirst(e);
+      for (const auto &x : e)
+        push(x[1], x[0], x[2]);
+    };
+    walkCases(n, head, id, nodeCase, [&](int item) { mergeItem(n.bvhItems[item], wideItemCovered(n, item, covered), a); });
     for (int c = 0; c < 3; ++c)
       ray[c] = saved[c], dir[c] = saved[3 + c], inv[c] = saved[6 + c];
     rayO = savedO;
@@ -1110,6 +1150,15 @@ private:
       return;
     }
     vectorizeLoop(loop(int32(vw), body), vw);
+  }
+
+  // Tells the vectorizer to leave the loop of this latch as it is.
+  void keepScalar(BranchInst *latch) {
+    MDNode *off = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.enable"),
+                                  ConstantAsMetadata::get(ConstantInt::getFalse(C))});
+    MDNode *self = MDNode::getDistinct(C, {nullptr, off});
+    self->replaceOperandWith(0, self);
+    latch->setMetadata(LLVMContext::MD_loop, self);
   }
 
   // Asks the vectorizer for `lanes` lanes on the loop of this latch.
@@ -1527,6 +1576,291 @@ private:
     return F;
   }
 
+  // --- the root hierarchy's packet walk ---------------------------------------
+  //
+  // Where the root is a union walked through its wide BVH (bvhWalk) and the
+  // packets would go lane by lane (eval_lane), they walk the hierarchy once
+  // for all lanes instead: a stack of nodes and items, each with the lanes
+  // that met its box and their entries; a popped entry keeps the lanes whose
+  // entry is not past their own crossing so far (kernels::pastCrossing, the
+  // scalar walk's prune, lane by lane; the others note it as skipped); a
+  // node tests its four children's boxes for all lanes (boxLine, as the
+  // scalar walk's vector test) and pushes those some lane met, nearest (by
+  // the least entry of its lanes) popped next; an item's leaves are computed
+  // for all lanes at once (prepareNode, into a batch the items share) and
+  // its booleans lane by lane for its lanes (node() from the batch), each
+  // merged into that lane's union and its crossing so far. So each lane
+  // merges what the scalar walk merges for its ray, up to children past its
+  // crossing, which change no crossing; a lane whose crossing moved past a
+  // skipped entry (bvhWalk's redo) walks again without the prune.
+
+  // Whether the packets walk the root hierarchy (see above): the union the
+  // scalar code walks (bvhWalk, or as a table, tableFirst), no table the
+  // packets walk (tablePacketFirst) or leave to the scalar code (smaller
+  // ones the batch unrolls, as eval_lane does), and per-lane unions that fit
+  // in a frame.
+  bool walksRootPacket() const {
+    if (S.root < 0 || packetTables || width < 2)
+      return false;
+    const ir::Node &n = S.nodes[S.root];
+    if (!unrollsBvh(n) || n.wideBvh.empty())
+      return false;
+    const uint64_t spanBytes = M.getDataLayout().getTypeAllocSize(spanTy);
+    return 2 * static_cast<uint64_t>(width) * capacity[S.root] * spanBytes <= kMaxFrameBytes / 4;
+  }
+
+  // kernels::pastCrossing on vw lanes: best < inf, near > best and
+  // near - best > 2 tolerance(max(|best|, |near|), extent), the same operations.
+  Value *pastCrossingLanes(Value *best, Value *near) {
+    auto fabs = [&](Value *v) { return B.CreateUnaryIntrinsic(Intrinsic::fabs, v); };
+    const double eps = f32 ? double(std::numeric_limits<float>::epsilon()) : std::numeric_limits<double>::epsilon();
+    Value *m = vmax(vmax(fabs(best), fabs(near)), splat(f32 ? double(toT<float>(S.extent)) : toT<double>(S.extent)));
+    Value *tol = B.CreateFMul(splat(double(kernels::kToleranceUlps) * eps), m);
+    Value *beyond = B.CreateFCmpOGT(B.CreateFSub(near, best), B.CreateFMul(splat(2), tol));
+    return B.CreateAnd(B.CreateAnd(B.CreateFCmpOLT(best, splat(INFINITY)), B.CreateFCmpOGT(near, best)), beyond);
+  }
+
+  // The least of v's lanes (no NaN among them), by halves.
+  Value *leastLane(Value *v) {
+    for (int w = cast<FixedVectorType>(v->getType())->getNumElements(); w > 1; w /= 2) {
+      std::vector<int> lo, hi;
+      for (int i = 0; i < w / 2; ++i)
+        lo.push_back(i), hi.push_back(w / 2 + i);
+      v = vmin(B.CreateShuffleVector(v, lo), B.CreateShuffleVector(v, hi));
+    }
+    return B.CreateExtractElement(v, uint64_t(0));
+  }
+
+  // void packet_walk(const T *rays, T tmin, T t[W], int32 tag[W],
+  // int32 entering[W]): every lane's first crossing, for phi_packet and
+  // hit_packet.
+  Function *emitPacketWalk() {
+    begin(opt.prefix + "_packet_walk_" + suffix, Type::getVoidTy(C), {ptr, T, ptr, ptr, ptr}, true);
+    F->addFnAttr(Attribute::NoInline);
+    frameBytes = 0; // (it calls no eval: its frame is its own)
+    Value *rays = F->getArg(0), *tmin = F->getArg(1);
+    Value *outT = F->getArg(2), *outTag = F->getArg(3), *outEntering = F->getArg(4);
+    const ir::Node &n = S.nodes[S.root];
+    const int W = width, cap = capacity[S.root];
+    const Align a(f32 ? 4 : 8);
+    Type *laneWord = IntegerType::get(C, W);
+    auto lanesOf = [&](Value *word) { return B.CreateBitCast(B.CreateTrunc(word, laneWord), FixedVectorType::get(B.getInt1Ty(), W)); };
+    scratchT0 = stackArray(T, 1, "t0");
+    scratchT1 = stackArray(T, 1, "t1");
+
+    // The line for all lanes, and its copy the loop reads (see bvhWalk).
+    vw = W;
+    Value *o[3], *d[3], *inv[3];
+    for (int c = 0; c < 3; ++c) {
+      o[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, c * W), a);
+      d[c] = B.CreateAlignedLoad(vecT(), elem(rays, T, (3 + c) * W), a);
+      inv[c] = B.CreateFDiv(splat(1), d[c]);
+    }
+    std::optional<FrameLine> frame;
+    if (n.bvhFramed())
+      frame = frameLine(n, o, d);
+    Value *line = stackArray(T, 21 * W, "walk.line");
+    Value **groups[7] = {o, d, inv, frame ? frame->o : nullptr, frame ? frame->d : nullptr,
+                         frame ? frame->inv : nullptr, frame ? frame->pad : nullptr};
+    for (int g = 0; g < 7; ++g)
+      for (int c = 0; c < 3 && groups[g]; ++c)
+        B.CreateAlignedStore(groups[g][c], elem(line, T, (3 * g + c) * W), a);
+
+    // Per lane: its union (two buffers, ping-pong), its count, its crossing
+    // so far and the nearest entry it skipped.
+    Value *bufs = stackArray(spanTy, 2 * W * cap, "walk.unions");
+    Value *accP = stackArray(ptr, W, "walk.acc"), *tmpP = stackArray(ptr, W, "walk.tmp");
+    Value *counts = stackArray(i32, W, "walk.count");
+    Value *best = stackArray(T, W, "walk.best"), *skipped = stackArray(T, W, "walk.skipped");
+    // (A lane's crossing's tag and direction go straight to the outputs:
+    // firstCrossing's for no span, -1 and 0, until it merges one.)
+    for (int l = 0; l < W; ++l) {
+      B.CreateStore(int32(-1), elem(outTag, i32, l));
+      B.CreateStore(int32(0), elem(outEntering, i32, l));
+    }
+    B.CreateAlignedStore(splat(INFINITY), outT, a);
+
+    // The items' batch: room for the largest item's masks and leaves.
+    const ir::Box *covered = testsBox(n, nullptr) ? &n.bounds : nullptr;
+    {
+      int tests = 0, leaves = 0;
+      for (int k = 0; k < static_cast<int>(n.bvhItems.size()); ++k) {
+        int t = 0, l = 0;
+        countBatch(n.bvhItems[k], wideItemCovered(n, k, covered), t, l);
+        tests = std::max(tests, t), leaves = std::max(leaves, l);
+      }
+      batch.masks = stackArray(i32, std::max(1, tests), "masks");
+      const int cells = std::max(1, leaves * W);
+      batch.t0 = stackArray(T, cells, "leaf.t0");
+      batch.t1 = stackArray(T, cells, "leaf.t1");
+      batch.tag0 = stackArray(i32, cells, "leaf.tag0");
+      batch.tag1 = stackArray(i32, cells, "leaf.tag1");
+      batch.count = stackArray(i32, cells, "leaf.count");
+    }
+    batchWidth = int32(W);
+
+    // The stack: a BVH node, the word of its lanes, their entries.
+    const int stackSize = static_cast<int>(kernels::tableStackEntries(n.wideBvhDepth));
+    Value *ids = stackArray(i32, stackSize, "walk.ids"), *words = stackArray(i32, stackSize, "walk.words");
+    Value *nears = stackArray(T, stackSize * W, "walk.nears");
+    Value *top = stackArray(i32, 1, "walk.top");
+    auto push = [&](Value *id, Value *word, Value *near) {
+      Value *at = B.CreateLoad(i32, top);
+      B.CreateStore(id, elem(ids, i32, at));
+      B.CreateStore(word, elem(words, i32, at));
+      B.CreateAlignedStore(near, elem(nears, T, B.CreateMul(at, int32(W))), a);
+      B.CreateStore(B.CreateAdd(at, B.CreateZExt(B.CreateICmpNE(word, int32(0)), i32)), top);
+    };
+    // The root: the lanes that meet its box, and their entries.
+    Value *rootWord, *rootNear;
+    {
+      Value *lanes = covered ? boxHitMask(*covered, o, d, inv) : nullptr;
+      const ir::Box &box = wideNodeBox(n, 0);
+      if (!testsBvhBox(box, n.bvhFramed() ? nullptr : covered)) {
+        rootWord = lanes ? maskWord(lanes) : int32(static_cast<int>((uint64_t(1) << W) - 1));
+        rootNear = splat(-INFINITY);
+      } else {
+        auto [meets, near] = frame ? boxLine(box, frame->o, frame->d, frame->inv, frame->pad) : boxLine(box, o, d, inv);
+        rootWord = maskWord(lanes ? B.CreateAnd(lanes, meets) : meets);
+        rootNear = near;
+      }
+    }
+    B.CreateStore(int32(0), top);
+    push(int32(0), rootWord, rootNear);
+    // The lanes walked again without the prune (see the end).
+    Value *unpruned = stackArray(i32, 1, "walk.unpruned");
+    B.CreateStore(int32(0), unpruned);
+
+    BasicBlock *head = BasicBlock::Create(C, "pwalk", F);
+    BasicBlock *visit = BasicBlock::Create(C, "pwalk.visit", F), *done = BasicBlock::Create(C, "pwalk.done", F);
+    BasicBlock *walk = BasicBlock::Create(C, "pwalk.start", F), *exit = BasicBlock::Create(C, "pwalk.exit", F);
+    // A packet whose lines all miss the root's box: every lane's answer is a miss.
+    B.CreateCondBr(B.CreateICmpEQ(B.CreateLoad(i32, top), int32(0)), exit, walk);
+    B.SetInsertPoint(walk);
+    for (int l = 0; l < W; ++l) {
+      B.CreateStore(elem(bufs, spanTy, 2 * l * cap), elem(accP, ptr, l));
+      B.CreateStore(elem(bufs, spanTy, (2 * l + 1) * cap), elem(tmpP, ptr, l));
+    }
+    B.CreateMemSet(counts, B.getInt8(0), B.getInt64(4 * W), MaybeAlign(4));
+    B.CreateAlignedStore(splat(INFINITY), best, a);
+    B.CreateAlignedStore(splat(INFINITY), skipped, a);
+    B.CreateBr(head);
+    B.SetInsertPoint(head);
+    Value *l = renewedLine(line);
+    for (int g = 0; g < 7; ++g)
+      for (int c = 0; c < 3 && groups[g]; ++c)
+        groups[g][c] = B.CreateAlignedLoad(vecT(), elem(l, T, (3 * g + c) * W), a);
+    Value *last = popOr(top, done);
+    Value *id = B.CreateLoad(i32, elem(ids, i32, last)), *word = B.CreateLoad(i32, elem(words, i32, last));
+    Value *near = B.CreateAlignedLoad(vecT(), elem(nears, T, B.CreateMul(last, int32(W))), a);
+    {
+      Value *pruning = lanesOf(B.CreateAnd(word, B.CreateNot(B.CreateLoad(i32, unpruned))));
+      Value *pruned = B.CreateAnd(pruning, pastCrossingLanes(B.CreateAlignedLoad(vecT(), best, a), near));
+      Value *skippedV = B.CreateAlignedLoad(vecT(), skipped, a);
+      B.CreateAlignedStore(B.CreateSelect(B.CreateAnd(pruned, B.CreateFCmpOLT(near, skippedV)), near, skippedV),
+                           skipped, a);
+      word = B.CreateAnd(word, B.CreateNot(maskWord(pruned)));
+    }
+    B.CreateCondBr(B.CreateICmpEQ(word, int32(0)), head, visit);
+    B.SetInsertPoint(visit);
+    Value *childBuf = stackArray(spanTy, cap, "walk.child");
+    // Item c (its box met by the lanes of `word`): its leaves for all lanes
+    // at once, then its booleans and the merge lane by lane.
+    auto mergeItemLanes = [&](int c, const ir::Box *itemCovered) {
+      vw = W;
+      nextSlot = nextLeaf = 0;
+      prepareNode(c, itemCovered, lanesOf(word), l, elem(l, T, 3 * W), o, d, inv);
+      vw = 1;
+      BasicBlock *pre = B.GetInsertBlock(), *laneHead = BasicBlock::Create(C, "pwalk.lane", F);
+      BasicBlock *laneEnd = BasicBlock::Create(C, "pwalk.lanes", F);
+      B.CreateBr(laneHead);
+      B.SetInsertPoint(laneHead);
+      PHINode *bits = B.CreatePHI(i32, 2, "lanes");
+      bits->addIncoming(word, pre);
+      Value *lane = B.CreateIntrinsic(Intrinsic::cttz, {i32}, {bits, B.getTrue()});
+      laneIndex = lane;
+      nextSlot = nextLeaf = 0;
+      Value *count = node(c, childBuf, itemCovered);
+      BasicBlock *merge = BasicBlock::Create(C, "pwalk.merge", F), *next = BasicBlock::Create(C, "pwalk.next", F);
+      B.CreateCondBr(B.CreateICmpEQ(count, int32(0)), next, merge);
+      B.SetInsertPoint(merge);
+      Value *accSlot = elem(accP, ptr, lane), *tmpSlot = elem(tmpP, ptr, lane), *countSlot = elem(counts, i32, lane);
+      Value *acc = B.CreateLoad(ptr, accSlot), *tmp = B.CreateLoad(ptr, tmpSlot);
+      Value *merged = B.CreateCall(k.unite, {acc, B.CreateLoad(i32, countSlot), childBuf, count, tmp, extent()});
+      B.CreateStore(tmp, accSlot);
+      B.CreateStore(acc, tmpSlot);
+      B.CreateStore(merged, countSlot);
+      B.CreateStore(B.CreateCall(k.firstCrossing, {tmp, merged, tmin, extent(), elem(outTag, i32, lane),
+                                                   elem(outEntering, i32, lane)}),
+                    elem(best, T, lane));
+      B.CreateBr(next);
+      B.SetInsertPoint(next);
+      Value *rest = B.CreateAnd(bits, B.CreateSub(bits, int32(1)));
+      bits->addIncoming(rest, B.GetInsertBlock());
+      B.CreateCondBr(B.CreateICmpEQ(rest, int32(0)), laneEnd, laneHead);
+      B.SetInsertPoint(laneEnd);
+      vw = W;
+    };
+    // A child's entry: the least entry of the lanes of `word` that meet its
+    // box (the order), its id, their word and their entries.
+    auto entry = [&](const ir::Box &box, int child) {
+      auto [meets, near] = frame ? boxLine(box, frame->o, frame->d, frame->inv, frame->pad) : boxLine(box, o, d, inv);
+      Value *lanes = B.CreateAnd(meets, lanesOf(word));
+      return std::vector<Value *>{leastLane(B.CreateSelect(lanes, near, splat(INFINITY))),
+                                  int32(wideChildId(n, child)), maskWord(lanes), near};
+    };
+    auto nodeCase = [&](int j) {
+      const ir::WideBvhNode &w = n.wideBvh[j];
+      std::vector<std::vector<Value *>> e;
+      for (int i = 0; i < w.count; ++i)
+        e.push_back(entry(w.child[i] < 0 ? wideItemBox(n, -w.child[i] - 1) : wideNodeBox(n, w.child[i]), w.child[i]));
+      sortFarthestFirst(e);
+      for (const auto &x : e)
+        push(x[1], x[2], x[3]);
+    };
+    walkCases(n, head, id, nodeCase, [&](int item) { mergeItemLanes(n.bvhItems[item], wideItemCovered(n, item, covered)); });
+    vw = 1;
+    laneIndex = batchWidth = nullptr;
+
+    // Each lane's first crossing. A lane whose crossing moved past an entry
+    // it skipped (bvhWalk's redo) walks again, alone or with others such,
+    // without the prune: its union is then the whole one.
+    B.SetInsertPoint(done);
+    vw = W;
+    Value *bestV = B.CreateAlignedLoad(vecT(), best, a), *skippedV = B.CreateAlignedLoad(vecT(), skipped, a);
+    Value *redo = B.CreateAnd(B.CreateFCmpOLT(skippedV, splat(INFINITY)),
+                              B.CreateNot(pastCrossingLanes(bestV, skippedV)));
+    Value *redoWord = maskWord(redo);
+    BasicBlock *again = BasicBlock::Create(C, "pwalk.redo", F), *finish = BasicBlock::Create(C, "pwalk.finish", F);
+    B.CreateCondBr(B.CreateICmpEQ(redoWord, int32(0)), finish, again);
+    B.SetInsertPoint(again);
+    {
+      Value *lanes = lanesOf(redoWord);
+      B.CreateAlignedStore(B.CreateSelect(lanes, splat(INFINITY), bestV), best, a);
+      B.CreateAlignedStore(B.CreateSelect(lanes, splat(INFINITY), skippedV), skipped, a);
+      auto *vi = FixedVectorType::get(i32, W);
+      auto resetI = [&](Value *arr, int v) {
+        Value *old = B.CreateAlignedLoad(vi, arr, Align(4));
+        B.CreateAlignedStore(B.CreateSelect(lanes, ConstantVector::getSplat(ElementCount::getFixed(W), cast<Constant>(int32(v))), old),
+                             arr, Align(4));
+      };
+      resetI(counts, 0);
+      resetI(outTag, -1);
+      resetI(outEntering, 0);
+      B.CreateStore(redoWord, unpruned);
+      B.CreateStore(int32(0), top);
+      push(int32(0), B.CreateAnd(rootWord, redoWord), rootNear);
+      B.CreateBr(head);
+    }
+    B.SetInsertPoint(finish);
+    B.CreateAlignedStore(bestV, outT, a);
+    vw = 1;
+    B.CreateBr(exit);
+    B.SetInsertPoint(exit);
+    B.CreateRetVoid();
+    return F;
+  }
+
   // --- normals -------------------------------------------------------------
 
   void normalCall(const ir::Part &p, Value *x, Value *n) {
@@ -1766,10 +2100,21 @@ private:
   }
 
   // The first crossing of lane i (its tag and direction into the slots):
-  // from the batch (prepare, then evalLane), or with tables by the scalar
-  // evaluation of that lane's ray.
+  // from every lane's at once (packet_first, packet_walk, or a root table's
+  // tablePacketFirst), from the batch (prepare, then evalLane), or with
+  // tables by the scalar evaluation of that lane's ray.
   std::function<Value *(Value *)> laneFirst(Function *eval, Function *prepare, Function *evalLane, Value *rays,
                                             Value *tmin, Value *tag, Value *entering) {
+    if (packetFirstFn) { // every lane's first crossing at once (packet_first or packet_walk)
+      Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
+      Value *ents = stackArray(i32, width, "entering.lanes");
+      B.CreateCall(packetFirstFn, {rays, tmin, ts, tags, ents});
+      return [=, this](Value *i) {
+        B.CreateStore(B.CreateLoad(i32, elem(tags, i32, i)), tag);
+        B.CreateStore(B.CreateLoad(i32, elem(ents, i32, i)), entering);
+        return static_cast<Value *>(B.CreateLoad(T, elem(ts, T, i)));
+      };
+    }
     if (!evalLane && S.root >= 0 && tableOf[S.root]) {
       // The scene is one table union: one walk for the packet's lanes
       // (kernels::tablePacketFirst), then each lane's answer.
@@ -1778,16 +2123,6 @@ private:
       Function *walk = tableInfo[S.root].kind == kernels::kTableSpheres ? k.tablePacketSpheres : k.tablePacketPolys;
       // (scratch: for lanes left to kernels::tableFirst)
       B.CreateCall(walk, {tableOf[S.root], rays, tmin, extent(), ts, tags, ents, rootTableScratch("table.first")});
-      return [=, this](Value *i) {
-        B.CreateStore(B.CreateLoad(i32, elem(tags, i32, i)), tag);
-        B.CreateStore(B.CreateLoad(i32, elem(ents, i32, i)), entering);
-        return static_cast<Value *>(B.CreateLoad(T, elem(ts, T, i)));
-      };
-    }
-    if (packetLists) { // the scene's booleans and first crossing for all lanes at once
-      Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
-      Value *ents = stackArray(i32, width, "entering.lanes");
-      B.CreateCall(packetFirstFn, {rays, tmin, ts, tags, ents});
       return [=, this](Value *i) {
         B.CreateStore(B.CreateLoad(i32, elem(tags, i32, i)), tag);
         B.CreateStore(B.CreateLoad(i32, elem(ents, i32, i)), entering);
@@ -1873,7 +2208,7 @@ private:
   Function *emitHitPacket(Function *eval, Function *prepare, Function *evalLane, Function *normal) {
     begin(name("hit_packet"), Type::getVoidTy(C), {ptr, T, ptr, ptr}, false);
     Value *rays = F->getArg(0), *tmin = F->getArg(1), *out = F->getArg(2), *leafOut = F->getArg(3);
-    if (packetLists && S.partCount() <= kNormalPacketParts) {
+    if (packetFirstFn && S.partCount() <= kNormalPacketParts) {
       Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
       Value *ents = stackArray(i32, width, "entering.lanes");
       B.CreateCall(packetFirstFn, {rays, tmin, ts, tags, ents});
@@ -1901,7 +2236,9 @@ private:
     Value *tagSlot = stackArray(i32, 1, "tag"), *entering = stackArray(i32, 1, "entering");
     auto lane = laneFirst(eval, prepare, evalLane, rays, tmin, tagSlot, entering);
     Value *n = stackArray(T, 3, "n");
-    loop(int32(width), [&](Value *i) {
+    // (Not widened: with the answers in arrays the vectorizer would gather
+    // every lane's normal under masks, slower than a hit lane's branch.)
+    BranchInst *latch = loop(int32(width), [&](Value *i) {
       Value *t = lane(i);
       Value *tag = B.CreateLoad(i32, tagSlot);
       BasicBlock *hitBB = BasicBlock::Create(C, "hit", F), *miss = BasicBlock::Create(C, "miss", F);
@@ -1923,6 +2260,7 @@ private:
       B.CreateBr(next);
       B.SetInsertPoint(next);
     });
+    keepScalar(latch);
     B.CreateRetVoid();
     return F;
   }

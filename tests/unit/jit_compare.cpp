@@ -319,6 +319,7 @@ TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
     CHECK(s.packet_width_f64 == w.f64);
     CHECK(s.packet_width_f32 == w.f32);
     hits += checkPacketsAgainstScalar(s, 17 + i, 8);
+    CHECK(jit::fallbacksUsed(*jit) == 0); // the JIT's packets answered, not the interpreter's
   }
   CHECK(hits > 0);
 }
@@ -385,6 +386,7 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
     for (const TestRay &r : randomRays(V * 8, 41 + framed, 3))
       rays.push_back(r);
     CHECK(checkPacketsAgainstScalar(s, rays) > 40);
+    CHECK(jit::fallbacksUsed(*jit) == 0);
     // And the scalar entry points against the interpreter on the same rays.
     auto ref = makeInterpreterBackend(scene);
     CHECK(compareTables<double>(ref->table(), s, rays, 0) > 40);
@@ -638,5 +640,178 @@ TEST_CASE("jit: the scalar walk of a root BVH union, nearest box first, keeps th
     const float of[3] = {float(x0), 0, 0}, df[3] = {1, 0, 0};
     CHECK(j.phi_f32(j.self, of, df, 0) == r.phi_f32(r.self, of, df, 0));
     CHECK(j.phi_f32(j.self, of, df, 0) == Approx(2.5 - x0));
+  }
+}
+
+namespace {
+
+// Packets like a camera's or a light's: lines from near one point towards
+// near another, `lanes` of them per packet, a zero direction component in
+// one lane now and then; `inside` starts some packets within `spread` of
+// the middle, among the children.
+std::vector<TestRay> coherentPackets(int packets, int lanes, unsigned seed, double reach, double spread) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::vector<TestRay> rays;
+  for (int p = 0; p < packets; ++p) {
+    double o[3], aim[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = p % 3 == 0 ? spread * unit(rng) : reach * unit(rng);
+      aim[k] = spread * unit(rng) - o[k];
+    }
+    const double wobble = p % 2 ? 0.01 : 0.1;
+    for (int l = 0; l < lanes; ++l) {
+      TestRay r;
+      for (int k = 0; k < 3; ++k) {
+        r.o[k] = o[k] + 1e-3 * unit(rng);
+        r.d[k] = aim[k] + wobble * unit(rng);
+      }
+      if (l == p % lanes && p % 4 == 1)
+        r.d[p % 3] = 0;
+      rays.push_back(r);
+    }
+  }
+  return rays;
+}
+
+} // namespace
+
+TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, with each lane's scalar answer",
+          "[jit]") {
+  // Root unions the scalar code walks (bvhWalk) and the packets now walk
+  // too (packet_walk): children of every kind (leaves, differences,
+  // intersections, a union with a BVH of its own, a table of eight balls
+  // below the root), in world boxes and, turned alike, in their frame;
+  // the scene where a crossing carried past a skipped box needs the lane
+  // evaluated again; boxes whose faces lie in the same planes, where the
+  // crossing's leaf is the union's tie rule's whatever the order the walk
+  // merged them in; and a union of balls the scalar code walks as a table.
+  std::string error;
+  for (int framed = 0; framed < 5; ++framed) {
+    SceneBuilder b;
+    std::mt19937 rng(11 + framed);
+    std::uniform_real_distribution<double> pos(-1.6, 1.6), rad(0.08, 0.35);
+    const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(35), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
+    std::vector<int> kids;
+    std::string name;
+    if (framed == 4) {
+      name = "balls, a table union at the root (fewer children than its packets walk as tables)";
+      for (int i = 0; i < 40; ++i)
+        kids.push_back(b.sphere({pos(rng), pos(rng), pos(rng)}, rad(rng)));
+    } else if (framed == 3) {
+      name = "overlapping boxes with faces in common planes";
+      for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 4; ++j)
+          kids.push_back(b.box({0.5 * i - 1.4, 0.5 * j - 1.2, j % 2 ? 0.0 : -0.5}, {0.5 * i - 0.6, 0.5 * j - 0.4, 1}));
+      kids.push_back(b.sphere({0, 0, 1.5}, 0.3));
+    } else if (framed == 2) {
+      name = "a crossing carried past a skipped box";
+      kids = {b.box({0, -0.1, -0.1}, {1, 0.1, 0.1}), b.box({1.2, -0.1, -0.1}, {2.5, 0.1, 0.1}),
+              b.box({0.9, -0.1, -0.1}, {1.3, 6.1, 0.1})};
+      for (double x : {0.2, 0.4, 1.8, 2.1})
+        kids.push_back(b.sphere({x, 0, 0}, 0.08));
+      for (int i = 0; i < 6; ++i)
+        kids.push_back(b.sphere({1, 5 + 0.5 * i, 0}, 0.1));
+    } else if (framed == 1) {
+      name = "turned boxes, balls and a turned box less a ball";
+      for (int i = 0; i < 20; ++i) {
+        const ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
+        const double r = rad(rng);
+        if (i % 8 == 3) {
+          kids.push_back(b.sphere(ir::applyPoint(turn, c), r));
+          continue;
+        }
+        int box = b.folded(b.box({c[0] - r, c[1] - 3 * r, c[2] - r}, {c[0] + r, c[1] + 3 * r, c[2] + r}), turn);
+        kids.push_back(i == 7 ? b.subtract({box, b.sphere(ir::applyPoint(turn, c), 0.8 * r)}) : box);
+      }
+    } else {
+      name = "children of every kind";
+      for (int i = 0; i < 15; ++i) {
+        const ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
+        const double r = rad(rng);
+        const int box = b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + r, c[2] + r});
+        switch (i % 5) {
+        case 0: kids.push_back(box); break;
+        case 1: kids.push_back(b.sphere(c, r)); break;
+        case 2: kids.push_back(b.subtract({box, b.sphere({c[0] + r, c[1], c[2]}, 0.7 * r)})); break;
+        case 3: kids.push_back(b.intersect({box, b.sphere(c, 1.3 * r)})); break;
+        case 4: kids.push_back(b.mapped(b.cylinder({0, 0, -r}, 2 * r, 0.5 * r), translation(c[0], c[1], c[2]))); break;
+        }
+      }
+      std::vector<int> balls, mixed;
+      for (int i = 0; i < 8; ++i)
+        balls.push_back(b.sphere({0.3 * i - 1, 1.4, 0.2 * i - 0.7}, 0.18));
+      kids.push_back(b.unite(balls)); // a table
+      for (int i = 0; i < 10; ++i)
+        mixed.push_back(i % 2 ? b.sphere({-1.4, 0.25 * i - 1.2, 1.2}, 0.15)
+                              : b.box({-1.55, 0.25 * i - 1.35, 1.05}, {-1.25, 0.25 * i - 1.05, 1.35}));
+      kids.push_back(b.unite(mixed)); // a BVH of its own
+    }
+    b.unite(kids);
+    ir::Scene scene = b.finish(-1, name);
+    ir::buildBvhs(scene);
+    INFO(scene.name);
+    const ir::Node &root = scene.nodes[scene.root];
+    REQUIRE(!root.wideBvh.empty());
+    REQUIRE(root.bvhFramed() == (framed == 1));
+    REQUIRE((jit::tableKind(scene, scene.root) >= 0) == (framed == 4));
+    // The packets' code has the walk (and compiled: no fallback).
+    const std::string ir = jit::emitLlvmIr(scene, {}, &error);
+    INFO(error);
+    CHECK(ir.find("_packet_walk_f32") != std::string::npos);
+    CHECK(ir.find("_packet_walk_f64") != std::string::npos);
+    auto jit = jit::compileScene(scene, {}, &error);
+    REQUIRE(jit);
+    const csgc_scene &s = jit->table();
+    const int V = s.packet_width_f32;
+    std::vector<TestRay> rays;
+    if (framed == 2) {
+      // Lines along x from inside A (lanes near x = 0.05 .. 0.95): the walk
+      // skips P's node, B carries the crossing past it, the lane goes again.
+      std::mt19937 r2(3);
+      std::uniform_real_distribution<double> u(-1, 1);
+      for (int l = 0; l < 4 * V; ++l)
+        rays.push_back({{0.5 + 0.45 * u(r2), 0.02 * u(r2), 0.02 * u(r2)}, {1, l % 3 ? 1e-3 * u(r2) : 0, 0}});
+      for (const TestRay &r : coherentPackets(24, V, 7, 4, 1))
+        rays.push_back(r);
+    } else if (framed == 3) {
+      // From above and below, onto the common top and bottom planes, and
+      // from the sides through the common side planes.
+      rays = coherentPackets(64, V, 9, 5, 1.0);
+      std::mt19937 r3(4);
+      std::uniform_real_distribution<double> u(-1, 1);
+      for (int l = 0; l < 8 * V; ++l) {
+        const double x = 1.2 * u(r3), y = 1.0 * u(r3), z = (l / V) % 2 ? 3.0 : -3.0;
+        rays.push_back({{x, y, z}, {0.05 * u(r3), 0.05 * u(r3), -z}});
+      }
+    } else {
+      rays = coherentPackets(64, V, 5 + framed, 5, 1.2);
+      for (const TestRay &r : randomRays(V * 16, 43 + framed, 4))
+        rays.push_back(r);
+    }
+    // (hits counts the f64 lanes: the first packet_width_f64 of each packet)
+    const int hits = checkPacketsAgainstScalar(s, rays);
+    CHECK(jit::fallbacksUsed(*jit) == 0);
+    CHECK(hits >= (framed == 2 ? 4 * s.packet_width_f64 : static_cast<int>(rays.size()) / 8));
+    if (framed == 3) // narrower packets: 8 floats / 4 doubles (AVX2), 4 / 2 (SSE2)
+      for (const auto &[cpu, width] : {std::pair{"x86-64-v3", 8}, std::pair{"x86-64", 4}}) {
+        INFO(cpu);
+        jit::JitOptions narrow;
+        narrow.cpu = cpu;
+        auto other = jit::compileScene(scene, narrow, &error);
+        REQUIRE(other);
+        CHECK(other->table().packet_width_f32 == width);
+        CHECK(checkPacketsAgainstScalar(other->table(), rays) > 0);
+        CHECK(jit::fallbacksUsed(*other) == 0);
+      }
+    if (framed == 2) { // the answer is P's end, not B's
+      const double o[3] = {0.5, 0, 0}, d[3] = {1, 0, 0};
+      std::vector<double> packet(6 * s.packet_width_f64), t(s.packet_width_f64);
+      for (int l = 0; l < s.packet_width_f64; ++l)
+        for (int k = 0; k < 3; ++k)
+          packet[k * s.packet_width_f64 + l] = o[k], packet[(3 + k) * s.packet_width_f64 + l] = d[k];
+      s.phi_packet_f64(s.self, packet.data(), 0, t.data());
+      CHECK(t[0] == Approx(2.0));
+    }
   }
 }
