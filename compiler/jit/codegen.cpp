@@ -190,6 +190,10 @@ private:
   std::vector<TableInfo> tableInfo; // by node, where tableOf is set
   uint64_t frameBytes = 0, frameTooLarge = 0; // of the function being emitted
   uint64_t evalFrameBytes = 0;                 // eval's, once emitted
+  uint64_t itemFrameBytes = 0;                 // the largest outlined item's (outlinedItem)
+  // In the scalar walk's loop: the line it reads (o, d, 1/d), which its
+  // outlined items take.
+  Value *walkLine = nullptr;
 
   // The function being emitted.
   Function *F = nullptr;
@@ -758,11 +762,56 @@ private:
     return count;
   }
 
+  // Item c of the scalar walk, a boolean, in a function of its own
+  // (eval_item_<c>, never inlined): its spans into dest. One function holding
+  // every item took the register allocator seconds for a few dozen booleans
+  // of balls (its time grows faster than the code); small functions keep it
+  // linear, for a call per item visited. The item reads the walk's line.
+  bool outlinesItem(int c) const { return S.nodes[c].kind != ir::NodeKind::Leaf; }
+  Value *outlinedItem(int c, Value *dest, const ir::Box *covered) {
+    Function *const caller = F;
+    const IRBuilderBase::InsertPoint at = B.saveIP();
+    Value *const saved[9] = {ray[0], ray[1], ray[2], dir[0], dir[1], dir[2], inv[0], inv[1], inv[2]};
+    Value *const savedO = rayO, *const savedD = rayD, *const line = walkLine;
+    Value *const savedArgs[4] = {evalTmin, evalFirstOnly, evalWlo, evalWhi};
+    Value *const savedScratch[2] = {scratchT0, scratchT1};
+    const uint64_t savedFrame = frameBytes;
+    const PlaneDots savedPlane = lastPlane;
+
+    Function *item = begin(name("eval_item_" + std::to_string(c)), i32, {ptr, ptr, T, i32, T, T}, true);
+    item->addFnAttr(Attribute::NoInline);
+    frameBytes = 0;
+    Value *l = item->getArg(0);
+    for (int k = 0; k < 3; ++k)
+      ray[k] = load(l, k), dir[k] = load(l, 3 + k), inv[k] = load(l, 6 + k);
+    rayO = elem(l, T, 0);
+    rayD = elem(l, T, 3);
+    evalTmin = item->getArg(2), evalFirstOnly = item->getArg(3);
+    evalWlo = item->getArg(4), evalWhi = item->getArg(5);
+    scratchT0 = stackArray(T, 1, "t0");
+    scratchT1 = stackArray(T, 1, "t1");
+    lastPlane = {};
+    walkLine = nullptr;
+    B.CreateRet(node(c, item->getArg(1), covered));
+    itemFrameBytes = std::max(itemFrameBytes, frameBytes);
+
+    F = caller;
+    B.restoreIP(at);
+    for (int k = 0; k < 3; ++k)
+      ray[k] = saved[k], dir[k] = saved[3 + k], inv[k] = saved[6 + k];
+    rayO = savedO, rayD = savedD, walkLine = line;
+    evalTmin = savedArgs[0], evalFirstOnly = savedArgs[1], evalWlo = savedArgs[2], evalWhi = savedArgs[3];
+    scratchT0 = savedScratch[0], scratchT1 = savedScratch[1];
+    frameBytes = savedFrame;
+    lastPlane = savedPlane;
+    return B.CreateCall(item, {line, dest, evalTmin, evalFirstOnly, evalWlo, evalWhi});
+  }
+
   // A BVH item, node c, merged into the accumulator; where the walk prunes
   // (a.prune set), the first crossing so far updated.
   void mergeItem(int c, const ir::Box *covered, const Accumulator &a) {
     Value *childBuf = stackArray(spanTy, capacity[c], "spans.child");
-    Value *count = node(c, childBuf, covered);
+    Value *count = walkLine && outlinesItem(c) ? outlinedItem(c, childBuf, covered) : node(c, childBuf, covered);
     BasicBlock *merge = BasicBlock::Create(C, "bvh.merge", F), *next = BasicBlock::Create(C, "bvh.next", F);
     B.CreateCondBr(B.CreateICmpEQ(count, int32(0)), next, merge);
     B.SetInsertPoint(merge);
@@ -959,6 +1008,7 @@ private:
           slots[g][c] = load(l, 3 * g + c);
       rayO = elem(l, T, 0);
       rayD = elem(l, T, 3);
+      walkLine = l;
     }
     Value *last = popOr(top, done);
     Value *id = B.CreateLoad(i32, elem(ids, i32, last)), *near = B.CreateLoad(T, elem(nears, T, last));
@@ -1002,6 +1052,7 @@ private:
         push(x[1], x[0], x[2]);
     };
     walkCases(n, head, id, nodeCase, [&](int item) { mergeItem(n.bvhItems[item], wideItemCovered(n, item, covered), a); });
+    walkLine = nullptr;
     for (int c = 0; c < 3; ++c)
       ray[c] = saved[c], dir[c] = saved[3 + c], inv[c] = saved[6 + c];
     rayO = savedO;
@@ -1048,7 +1099,10 @@ private:
     Value *count = S.root >= 0 ? node(S.root, F->getArg(2), nullptr) : int32(0);
     scalarEval = false;
     B.CreateRet(count);
-    evalFrameBytes = frameBytes;
+    // (An outlined item's frame is below eval's while it runs.)
+    evalFrameBytes = frameBytes + itemFrameBytes;
+    if (evalFrameBytes > kMaxFrameBytes)
+      frameTooLarge = std::max(frameTooLarge, evalFrameBytes);
     return F;
   }
 
@@ -1305,11 +1359,15 @@ private:
       countBatch(c, tested ? &n.bounds : covered, tests, leaves);
   }
 
-  // The batch arrays of w lanes, on the current function's stack.
+  // The batch arrays of w lanes, on the current function's stack: the
+  // scene's, or room for `tests` box masks and `leaves` leaves.
   void allocateBatch(int w) {
     int tests = 0, leaves = 0;
     if (S.root >= 0)
       countBatch(S.root, nullptr, tests, leaves);
+    allocateBatch(w, tests, leaves);
+  }
+  void allocateBatch(int w, int tests, int leaves) {
     const int cells = std::max(1, leaves * w);
     batch.masks = stackArray(i32, std::max(1, tests), "masks");
     if (packetLists) // packetNode reads the words of boxes below one that no lane met
@@ -1686,16 +1744,12 @@ private:
       int tests = 0, leaves = 0;
       for (int k = 0; k < static_cast<int>(n.bvhItems.size()); ++k) {
         int t = 0, l = 0;
+        if (outlinesItem(n.bvhItems[k])) // (its batch is its function's)
+          continue;
         countBatch(n.bvhItems[k], wideItemCovered(n, k, covered), t, l);
         tests = std::max(tests, t), leaves = std::max(leaves, l);
       }
-      batch.masks = stackArray(i32, std::max(1, tests), "masks");
-      const int cells = std::max(1, leaves * W);
-      batch.t0 = stackArray(T, cells, "leaf.t0");
-      batch.t1 = stackArray(T, cells, "leaf.t1");
-      batch.tag0 = stackArray(i32, cells, "leaf.tag0");
-      batch.tag1 = stackArray(i32, cells, "leaf.tag1");
-      batch.count = stackArray(i32, cells, "leaf.count");
+      allocateBatch(W, tests, leaves);
     }
     batchWidth = int32(W);
 
@@ -1818,9 +1872,69 @@ private:
       for (const auto &x : e)
         push(x[1], x[2], x[3]);
     };
-    walkCases(n, head, id, nodeCase, [&](int item) { mergeItemLanes(n.bvhItems[item], wideItemCovered(n, item, covered)); });
+    // A boolean item in a function of its own (packet_item_<c>, never
+    // inlined; see outlinedItem): the walk's values it reads become its
+    // arguments while its code is emitted, and its batch is its own.
+    uint64_t itemFrames = 0;
+    auto outlinedItemLanes = [&](int c, const ir::Box *itemCovered) {
+      Function *const walkFn = F;
+      const IRBuilderBase::InsertPoint at = B.saveIP();
+      Value *const walkValues[] = {l, word, accP, tmpP, counts, best, outTag, outEntering, tmin, childBuf};
+      Value *const walkLineV[9] = {o[0], o[1], o[2], d[0], d[1], d[2], inv[0], inv[1], inv[2]};
+      const Batch walkBatch = batch;
+      Value *const walkScratch[2] = {scratchT0, scratchT1};
+      const uint64_t walkFrame = frameBytes;
+      const PlaneDots walkPlane = lastPlane;
+
+      Function *item = begin(name("packet_item_" + std::to_string(c)), Type::getVoidTy(C),
+                             {ptr, i32, ptr, ptr, ptr, ptr, ptr, ptr, T}, true);
+      item->addFnAttr(Attribute::NoInline);
+      frameBytes = 0;
+      l = item->getArg(0), word = item->getArg(1), accP = item->getArg(2), tmpP = item->getArg(3);
+      counts = item->getArg(4), best = item->getArg(5), outTag = item->getArg(6), outEntering = item->getArg(7);
+      tmin = item->getArg(8);
+      vw = W;
+      for (int k = 0; k < 3; ++k) {
+        o[k] = B.CreateAlignedLoad(vecT(), elem(l, T, k * W), a);
+        d[k] = B.CreateAlignedLoad(vecT(), elem(l, T, (3 + k) * W), a);
+        inv[k] = B.CreateAlignedLoad(vecT(), elem(l, T, (6 + k) * W), a);
+      }
+      scratchT0 = stackArray(T, 1, "t0");
+      scratchT1 = stackArray(T, 1, "t1");
+      lastPlane = {};
+      int tests = 0, leaves = 0;
+      countBatch(c, itemCovered, tests, leaves);
+      allocateBatch(W, tests, leaves);
+      childBuf = stackArray(spanTy, capacity[c], "walk.child");
+      mergeItemLanes(c, itemCovered);
+      B.CreateRetVoid();
+      itemFrames = std::max(itemFrames, frameBytes);
+
+      F = walkFn;
+      B.restoreIP(at);
+      l = walkValues[0], word = walkValues[1], accP = walkValues[2], tmpP = walkValues[3];
+      counts = walkValues[4], best = walkValues[5], outTag = walkValues[6], outEntering = walkValues[7];
+      tmin = walkValues[8], childBuf = walkValues[9];
+      for (int k = 0; k < 3; ++k)
+        o[k] = walkLineV[k], d[k] = walkLineV[3 + k], inv[k] = walkLineV[6 + k];
+      batch = walkBatch;
+      scratchT0 = walkScratch[0], scratchT1 = walkScratch[1];
+      frameBytes = walkFrame;
+      lastPlane = walkPlane;
+      vw = W;
+      B.CreateCall(item, {l, word, accP, tmpP, counts, best, outTag, outEntering, tmin});
+    };
+    walkCases(n, head, id, nodeCase, [&](int item) {
+      const int c = n.bvhItems[item];
+      if (outlinesItem(c))
+        outlinedItemLanes(c, wideItemCovered(n, item, covered));
+      else
+        mergeItemLanes(c, wideItemCovered(n, item, covered));
+    });
     vw = 1;
     laneIndex = batchWidth = nullptr;
+    if (frameBytes + itemFrames > kMaxFrameBytes) // (an item's frame is below the walk's while it runs)
+      frameTooLarge = std::max(frameTooLarge, frameBytes + itemFrames);
 
     // Each lane's first crossing. A lane whose crossing moved past an entry
     // it skipped (bvhWalk's redo) walks again, alone or with others such,

@@ -760,6 +760,9 @@ TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, wi
     INFO(error);
     CHECK(ir.find("_packet_walk_f32") != std::string::npos);
     CHECK(ir.find("_packet_walk_f64") != std::string::npos);
+    // The walks' items that are booleans are functions of their own.
+    CHECK((ir.find("_eval_item_") != std::string::npos) == (framed <= 1));
+    CHECK((ir.find("_packet_item_") != std::string::npos) == (framed <= 1));
     auto jit = jit::compileScene(scene, {}, &error);
     REQUIRE(jit);
     const csgc_scene &s = jit->table();
@@ -788,6 +791,11 @@ TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, wi
       rays = coherentPackets(64, V, 5 + framed, 5, 1.2);
       for (const TestRay &r : randomRays(V * 16, 43 + framed, 4))
         rays.push_back(r);
+    }
+    if (framed <= 1) { // the scalar walk through its outlined items: the interpreter's answers
+      auto ref = makeInterpreterBackend(scene);
+      CHECK(compareTables<double>(ref->table(), s, rays, 4) > 0);
+      CHECK(compareTables<float>(ref->table(), s, rays, 4) > 0);
     }
     // (hits counts the f64 lanes: the first packet_width_f64 of each packet)
     const int hits = checkPacketsAgainstScalar(s, rays);
