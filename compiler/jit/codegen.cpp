@@ -762,6 +762,39 @@ private:
     return count;
   }
 
+  // A function emitted in the middle of another's code (an outlined item):
+  // while it is open, the builder's place, the scratch, the pending plane and
+  // the frame count of the function around it are set aside; close() brings
+  // them back and returns the new function's frame.
+  struct NestedFunction {
+    PrecisionCodegen &g;
+    Function *const outer;
+    const IRBuilderBase::InsertPoint at;
+    Value *const scratch[2];
+    const uint64_t frame;
+    const PlaneDots plane;
+    Function *fn = nullptr;
+    NestedFunction(PrecisionCodegen &gen, const std::string &fname, Type *ret, std::vector<Type *> params)
+        : g(gen), outer(gen.F), at(gen.B.saveIP()), scratch{gen.scratchT0, gen.scratchT1}, frame(gen.frameBytes),
+          plane(gen.lastPlane) {
+      fn = g.begin(fname, ret, std::move(params), true);
+      fn->addFnAttr(Attribute::NoInline);
+      g.frameBytes = 0;
+      g.scratchT0 = g.stackArray(g.T, 1, "t0");
+      g.scratchT1 = g.stackArray(g.T, 1, "t1");
+      g.lastPlane = {};
+    }
+    uint64_t close() {
+      const uint64_t own = g.frameBytes;
+      g.F = outer;
+      g.B.restoreIP(at);
+      g.scratchT0 = scratch[0], g.scratchT1 = scratch[1];
+      g.frameBytes = frame;
+      g.lastPlane = plane;
+      return own;
+    }
+  };
+
   // Item c of the scalar walk, a boolean, in a function of its own
   // (eval_item_<c>, never inlined): its spans into dest. One function holding
   // every item took the register allocator seconds for a few dozen booleans
@@ -769,42 +802,27 @@ private:
   // linear, for a call per item visited. The item reads the walk's line.
   bool outlinesItem(int c) const { return S.nodes[c].kind != ir::NodeKind::Leaf; }
   Value *outlinedItem(int c, Value *dest, const ir::Box *covered) {
-    Function *const caller = F;
-    const IRBuilderBase::InsertPoint at = B.saveIP();
     Value *const saved[9] = {ray[0], ray[1], ray[2], dir[0], dir[1], dir[2], inv[0], inv[1], inv[2]};
     Value *const savedO = rayO, *const savedD = rayD, *const line = walkLine;
     Value *const savedArgs[4] = {evalTmin, evalFirstOnly, evalWlo, evalWhi};
-    Value *const savedScratch[2] = {scratchT0, scratchT1};
-    const uint64_t savedFrame = frameBytes;
-    const PlaneDots savedPlane = lastPlane;
 
-    Function *item = begin(name("eval_item_" + std::to_string(c)), i32, {ptr, ptr, T, i32, T, T}, true);
-    item->addFnAttr(Attribute::NoInline);
-    frameBytes = 0;
-    Value *l = item->getArg(0);
+    NestedFunction item(*this, name("eval_item_" + std::to_string(c)), i32, {ptr, ptr, T, i32, T, T});
+    Value *l = item.fn->getArg(0);
     for (int k = 0; k < 3; ++k)
       ray[k] = load(l, k), dir[k] = load(l, 3 + k), inv[k] = load(l, 6 + k);
     rayO = elem(l, T, 0);
     rayD = elem(l, T, 3);
-    evalTmin = item->getArg(2), evalFirstOnly = item->getArg(3);
-    evalWlo = item->getArg(4), evalWhi = item->getArg(5);
-    scratchT0 = stackArray(T, 1, "t0");
-    scratchT1 = stackArray(T, 1, "t1");
-    lastPlane = {};
+    evalTmin = item.fn->getArg(2), evalFirstOnly = item.fn->getArg(3);
+    evalWlo = item.fn->getArg(4), evalWhi = item.fn->getArg(5);
     walkLine = nullptr;
-    B.CreateRet(node(c, item->getArg(1), covered));
-    itemFrameBytes = std::max(itemFrameBytes, frameBytes);
+    B.CreateRet(node(c, item.fn->getArg(1), covered));
+    itemFrameBytes = std::max(itemFrameBytes, item.close());
 
-    F = caller;
-    B.restoreIP(at);
     for (int k = 0; k < 3; ++k)
       ray[k] = saved[k], dir[k] = saved[3 + k], inv[k] = saved[6 + k];
     rayO = savedO, rayD = savedD, walkLine = line;
     evalTmin = savedArgs[0], evalFirstOnly = savedArgs[1], evalWlo = savedArgs[2], evalWhi = savedArgs[3];
-    scratchT0 = savedScratch[0], scratchT1 = savedScratch[1];
-    frameBytes = savedFrame;
-    lastPlane = savedPlane;
-    return B.CreateCall(item, {line, dest, evalTmin, evalFirstOnly, evalWlo, evalWhi});
+    return B.CreateCall(item.fn, {line, dest, evalTmin, evalFirstOnly, evalWlo, evalWhi});
   }
 
   // A BVH item, node c, merged into the accumulator; where the walk prunes
@@ -1877,52 +1895,38 @@ private:
     // arguments while its code is emitted, and its batch is its own.
     uint64_t itemFrames = 0;
     auto outlinedItemLanes = [&](int c, const ir::Box *itemCovered) {
-      Function *const walkFn = F;
-      const IRBuilderBase::InsertPoint at = B.saveIP();
       Value *const walkValues[] = {l, word, accP, tmpP, counts, best, outTag, outEntering, tmin, childBuf};
       Value *const walkLineV[9] = {o[0], o[1], o[2], d[0], d[1], d[2], inv[0], inv[1], inv[2]};
       const Batch walkBatch = batch;
-      Value *const walkScratch[2] = {scratchT0, scratchT1};
-      const uint64_t walkFrame = frameBytes;
-      const PlaneDots walkPlane = lastPlane;
 
-      Function *item = begin(name("packet_item_" + std::to_string(c)), Type::getVoidTy(C),
-                             {ptr, i32, ptr, ptr, ptr, ptr, ptr, ptr, T}, true);
-      item->addFnAttr(Attribute::NoInline);
-      frameBytes = 0;
-      l = item->getArg(0), word = item->getArg(1), accP = item->getArg(2), tmpP = item->getArg(3);
-      counts = item->getArg(4), best = item->getArg(5), outTag = item->getArg(6), outEntering = item->getArg(7);
-      tmin = item->getArg(8);
+      NestedFunction item(*this, name("packet_item_" + std::to_string(c)), Type::getVoidTy(C),
+                          {ptr, i32, ptr, ptr, ptr, ptr, ptr, ptr, T});
+      Function *fn = item.fn;
+      l = fn->getArg(0), word = fn->getArg(1), accP = fn->getArg(2), tmpP = fn->getArg(3);
+      counts = fn->getArg(4), best = fn->getArg(5), outTag = fn->getArg(6), outEntering = fn->getArg(7);
+      tmin = fn->getArg(8);
       vw = W;
       for (int k = 0; k < 3; ++k) {
         o[k] = B.CreateAlignedLoad(vecT(), elem(l, T, k * W), a);
         d[k] = B.CreateAlignedLoad(vecT(), elem(l, T, (3 + k) * W), a);
         inv[k] = B.CreateAlignedLoad(vecT(), elem(l, T, (6 + k) * W), a);
       }
-      scratchT0 = stackArray(T, 1, "t0");
-      scratchT1 = stackArray(T, 1, "t1");
-      lastPlane = {};
       int tests = 0, leaves = 0;
       countBatch(c, itemCovered, tests, leaves);
       allocateBatch(W, tests, leaves);
       childBuf = stackArray(spanTy, capacity[c], "walk.child");
       mergeItemLanes(c, itemCovered);
       B.CreateRetVoid();
-      itemFrames = std::max(itemFrames, frameBytes);
+      itemFrames = std::max(itemFrames, item.close());
 
-      F = walkFn;
-      B.restoreIP(at);
       l = walkValues[0], word = walkValues[1], accP = walkValues[2], tmpP = walkValues[3];
       counts = walkValues[4], best = walkValues[5], outTag = walkValues[6], outEntering = walkValues[7];
       tmin = walkValues[8], childBuf = walkValues[9];
       for (int k = 0; k < 3; ++k)
         o[k] = walkLineV[k], d[k] = walkLineV[3 + k], inv[k] = walkLineV[6 + k];
       batch = walkBatch;
-      scratchT0 = walkScratch[0], scratchT1 = walkScratch[1];
-      frameBytes = walkFrame;
-      lastPlane = walkPlane;
       vw = W;
-      B.CreateCall(item, {l, word, accP, tmpP, counts, best, outTag, outEntering, tmin});
+      B.CreateCall(fn, {l, word, accP, tmpP, counts, best, outTag, outEntering, tmin});
     };
     walkCases(n, head, id, nodeCase, [&](int item) {
       const int c = n.bvhItems[item];
