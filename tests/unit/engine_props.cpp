@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 
 using namespace csgc;
 using namespace csgc::test;
@@ -30,6 +31,17 @@ template <class T> Answer<LD> reference(const Interpreter<LD> &ref, const Random
   return askReference(ref, o, d, static_cast<LD>(tmin));
 }
 
+// Each scene's engines, compiled once and shared by the test cases below:
+// LLVM compiling the JIT's entry points at -O3 is most of their time.
+const Engines &enginesOf(const ir::Scene &scene) {
+  static std::map<std::string, Engines> compiled;
+  const std::string key = ir::dump(scene);
+  auto it = compiled.find(key);
+  if (it == compiled.end())
+    it = compiled.emplace(key, makeEngines(scene)).first;
+  return it->second;
+}
+
 } // namespace
 
 TEST_CASE("properties: engines agree with the reference on well-conditioned rays", "[engine][props]") {
@@ -37,7 +49,7 @@ TEST_CASE("properties: engines agree with the reference on well-conditioned rays
     ir::Scene scene = randomScene(seed);
     Interpreter<LD> ref(scene);
     INFO("seed " << seed);
-    forEachEngine(scene, [&](const std::string &, const csgc_scene &s, auto zero) {
+    forEachEngine(enginesOf(scene), [&](const std::string &, const csgc_scene &s, auto zero) {
       using T = decltype(zero);
       const T extent = static_cast<T>(s.extent);
       std::mt19937 rng(1000 + seed);
@@ -75,7 +87,7 @@ TEST_CASE("properties: every crossing lies on the surface of its leaf", "[engine
         alone[scene.nodes[n].leaf] = std::make_unique<Interpreter<LD>>(one);
       }
     INFO("seed " << seed);
-    forEachEngine(scene, [&](const std::string &, const csgc_scene &s, auto zero) {
+    forEachEngine(enginesOf(scene), [&](const std::string &, const csgc_scene &s, auto zero) {
       using T = decltype(zero);
       const T extent = static_cast<T>(s.extent);
       std::mt19937 rng(2000 + seed);
@@ -109,9 +121,11 @@ TEST_CASE("properties: translation invariance and commutativity", "[engine][prop
     ir::Scene moved = randomScene(seed, {shift, false});
     ir::Scene swapped = randomScene(seed, {{0, 0, 0}, true});
     INFO("seed " << seed);
-    for (auto &[name, make] : allBackends()) {
-      auto b0 = make(base), b1 = make(moved), b2 = make(swapped);
-      INFO("backend " << name);
+    const Engines &b0s = enginesOf(base);
+    Engines b1s = makeEngines(moved), b2s = makeEngines(swapped);
+    for (size_t e = 0; e < b0s.size(); ++e) {
+      const std::unique_ptr<Backend> &b0 = b0s[e].second, &b1 = b1s[e].second, &b2 = b2s[e].second;
+      INFO("backend " << b0s[e].first);
       std::mt19937 rng(3000 + seed);
       const double extent = base.extent;
       int bad = 0, notCommuting = 0;
@@ -140,7 +154,7 @@ TEST_CASE("properties: phi along the ray drops by the distance travelled", "[eng
   for (uint32_t seed = 1; seed <= kScenes; ++seed) {
     ir::Scene scene = randomScene(seed);
     INFO("seed " << seed);
-    forEachEngine(scene, [&](const std::string &, const csgc_scene &s, auto zero) {
+    forEachEngine(enginesOf(scene), [&](const std::string &, const csgc_scene &s, auto zero) {
       using T = decltype(zero);
       const T extent = static_cast<T>(s.extent);
       std::mt19937 rng(4000 + seed);
@@ -172,7 +186,7 @@ TEST_CASE("properties: phi along the ray drops by the distance travelled", "[eng
 TEST_CASE("properties: near-tangent and random rays never give NaN or unsorted output", "[engine][props]") {
   for (uint32_t seed = 1; seed <= kScenes; ++seed) {
     ir::Scene scene = randomScene(seed);
-    forEachEngine(scene, [&](const std::string &, const csgc_scene &s, auto zero) {
+    forEachEngine(enginesOf(scene), [&](const std::string &, const csgc_scene &s, auto zero) {
       using T = decltype(zero);
       std::mt19937 rng(5000 + seed);
       for (int i = 0; i < 40; ++i) {

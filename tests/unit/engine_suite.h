@@ -171,11 +171,21 @@ Answer<T> query(const csgc_scene &s, const T o[3], const T d[3], T tmin = 0, int
   return a;
 }
 
-// Runs f(name, table, T{}) for every backend and both precisions.
-template <class F> void forEachEngine(const ir::Scene &scene, F &&f) {
+// One scene compiled by every backend, by name.
+using Engines = std::vector<std::pair<std::string, std::unique_ptr<Backend>>>;
+inline Engines makeEngines(const ir::Scene &scene) {
+  Engines all;
   for (auto &[name, make] : allBackends()) {
     std::unique_ptr<Backend> b = make(scene);
     REQUIRE(b);
+    all.emplace_back(name, std::move(b));
+  }
+  return all;
+}
+
+// Runs f(name, table, T{}) for each of the engines and both precisions.
+template <class F> void forEachEngine(const Engines &engines, F &&f) {
+  for (const auto &[name, b] : engines) {
     const csgc_scene &table = b->table();
     {
       INFO("backend " << name << " f64");
@@ -187,6 +197,9 @@ template <class F> void forEachEngine(const ir::Scene &scene, F &&f) {
     }
   }
 }
+
+// Runs f(name, table, T{}) for every backend and both precisions.
+template <class F> void forEachEngine(const ir::Scene &scene, F &&f) { forEachEngine(makeEngines(scene), f); }
 
 // Hand-computed answers are checked to this many tolerances.
 template <class T> bool near(T got, ir::Real want, T extent, T factor = 8) {
