@@ -42,12 +42,17 @@ Command addRender(CLI::App &app) {
   auto *cmd = app.add_subcommand("render", "Render a scene to an image (png, jpg, tif, exr, ...)");
   struct Args {
     std::string path, engine = "jit";
+    bool optimized = false;
     render::RenderOptions opt;
     CheckOptions check;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->path, "the .csg file")->required();
   cmd->add_option("--engine", a->engine, "jit (default) or interp")->check(CLI::IsMember({"jit", "interp"}));
+  cmd->add_flag("--optimized", a->optimized,
+                "JIT: compile optimized (-O3) code before tracing starts, so the trace time measures it "
+                "(default: -O0 code at once, replaced by -O3 code once the render has run long enough to pay "
+                "for its compile)");
   render::addRenderOptions(*cmd, a->opt);
   addFacetsOption(*cmd, a->check);
   return [a] {
@@ -64,12 +69,16 @@ Command addRender(CLI::App &app) {
       return 1;
     EngineKind kind = EngineKind::Jit;
     parseEngine(a->engine, &kind);
-    // The packet code of a leaf costs about 30 ms of compile (measured with
-    // tools/jit_table.sh); past 48 leaves the interpreter renders sooner.
+    // The packet code of a leaf costs about 30 ms of compile at -O3
+    // (measured with tools/jit_table.sh); past 48 leaves the interpreter
+    // renders sooner.
     BackendUse use;
     use.maxJitLeaves = 48;
     use.packetsAhead = opt.precision == render::Precision::F32 ? 32 : 64;
-    use.tiered = true; // the scalar entries serve framing and the AOVs: -O0 first
+    // -O0 code first (the packets' costs a tenth of the -O3 compile), -O3
+    // code once the render has spent as long in it as its compile is
+    // expected to take (jit::JitOptions::tiered).
+    use.tiered = !a->optimized;
     auto backend = makeBackend(*c->scene, kind, use);
     warmUpForRender(backend->table(), opt);
     render::SceneView view = sceneView(*c->scene, backend->table());

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Trace time of csgc render against POV-Ray 3.7 on OpenSCAD examples: same scene
 # (converted through the scene IR by csg2pov.py), camera, size, 1 spp, one
-# directional light with shadows, same thread count; best of N runs each.
+# directional light with shadows, same thread count; best of N runs each. Both
+# trace times leave out the set-up (POV-Ray's parse, csgc's -O3 compile:
+# render --optimized).
 # Usage: tools/pov_compare.sh [CSGC] [RUNS]   (default build/csgc, 3)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -28,7 +30,7 @@ for name in CSG example001 example024; do
     ours=$(for r in $(seq "$runs"); do
       # shellcheck disable=SC2086
       "$csgc" render "$work/$name.csg" -o "$work/$name.csgc.png" --size $size $cam \
-        --threads $t --spp 1 --stats --quiet | sed -n 's/^trace_seconds: //p'
+        --threads $t --spp 1 --optimized --stats --quiet | sed -n 's/^trace_seconds: //p'
     done | best)
     speed=$(awk -v a="$pov" -v b="$ours" 'BEGIN { printf "%.2f", a / b }')
     printf '%-12s %7s %16s %14s %9s\n' "$name" "$t" "$pov" "$ours" "${speed}x"

@@ -10,7 +10,8 @@
 #    a row): the JIT's phi_packet against Embree's rtcIntersect16. A
 #    Markdown table, and a plot of the curves (tools/plot_scale.py).
 # 2. OpenSCAD's Menger sponge (example024, level 3) and the next level
-#    (-D n=4): leaves, front-end time and `csgc render --stats` trace time at
+#    (-D n=4): leaves, front-end time and `csgc render --optimized --stats`
+#    trace time (of the -O3 code, its compile left out) at
 #    1024x768, 1 sample, on 1 and THREADS threads (best of 3).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -81,7 +82,7 @@ for level in 3 4; do
   row="| level $level | $leaves | $front"
   for t in 1 "$threads"; do
     s=$(for run in 1 2 3; do
-      "$build/csgc" render "$work/sponge$level.csg" -o "$work/s.png" --size 1024x768 --spp 1 --threads "$t" \
+      "$build/csgc" render "$work/sponge$level.csg" -o "$work/s.png" --size 1024x768 --spp 1 --threads "$t" --optimized \
         --stats --quiet 2>/dev/null | sed -n 's/^trace_seconds: //p'
     done | sort -g | head -1)
     row="$row | $s"

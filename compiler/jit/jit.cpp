@@ -31,6 +31,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <thread>
@@ -218,11 +219,13 @@ public:
   void *entry(Entry e, bool f32) const {
     std::atomic<void *> &slot = slots_[f32][e];
     void *fn = slot.load(std::memory_order_acquire);
-    // Only scalar entries are tiered (packets build at optLevel at once), so
-    // the renderer's packet calls never touch the counter.
-    if (opt_.tiered && e <= kCrossings && fn &&
-        calls_[f32][e].fetch_add(1, std::memory_order_relaxed) + 1 == kTierUpCalls)
-      const_cast<JitBackend *>(this)->tierUp(e, f32);
+    if (opt_.tiered && opt_.optLevel > 0 && fn) {
+      if (e <= kCrossings) {
+        if (calls_[f32][e].fetch_add(1, std::memory_order_relaxed) + 1 == kTierUpCalls)
+          const_cast<JitBackend *>(this)->tierUp(e, f32);
+      }
+      // (The packets tier up on the time they take: see packetTrampoline.)
+    }
     if (fn)
       return fn;
     auto compiled = const_cast<JitBackend *>(this)->compile(e, f32);
@@ -250,7 +253,7 @@ private:
     if (void *fn = slots_[f32][e].load(std::memory_order_acquire))
       return fn;
     const unsigned group = groupOf(e);
-    if (!opt_.tiered || opt_.optLevel == 0 || packets) {
+    if (!opt_.tiered || opt_.optLevel == 0) {
       if (Error err = build(group, f32, opt_.optLevel, "csgc_jit"))
         return std::move(err);
       return slots_[f32][e].load(std::memory_order_acquire);
@@ -261,14 +264,40 @@ private:
     return slots_[f32][e].load(std::memory_order_acquire);
   }
 
+  // Tier-0 packets tier up on time, not calls: their -O3 build costs 8-13
+  // times their -O0 one (2-3 s against 0.2-0.3 s for showcase.csg and
+  // bench/scenes/root_booleans.csg on a slow-compiling host) and gains 1.3
+  // to 4.7 times the speed depending on the scene, so no count of rays
+  // fits every scene. The optimized build starts once the tier-0 packets
+  // have run (on all threads together) for as long as it is expected to
+  // take, kTierUpPacketFactor times their own compile: a render that ends
+  // sooner never waits for it, and one that goes on spends at most about
+  // twice what knowing its length up front would have cost. Each thread
+  // times one call in kPacketSample and counts it kPacketSample times.
+  bool samplePacketCall(bool f32) const {
+    if (!packetsTier0_[f32].load(std::memory_order_relaxed))
+      return false;
+    thread_local uint32_t calls[2] = {0, 0};
+    return ++calls[f32] % kPacketSample == 0;
+  }
+  void addPacketTime(bool f32, std::chrono::steady_clock::duration spent) const {
+    const auto ns = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(spent).count());
+    const uint64_t total = packetTier0Ns_[f32].fetch_add(kPacketSample * ns, std::memory_order_relaxed) + kPacketSample * ns;
+    if (total >= packetBudgetNs_[f32].load(std::memory_order_relaxed))
+      const_cast<JitBackend *>(this)->tierUp(kPhiPacket, f32);
+  }
+
   // The optimized build of e's group, on a thread of its own: it replaces
   // the tier-0 code when it is ready (the slots are atomic, and tier-0 code
   // stays valid for calls in flight). Before the threshold a caller has
   // spent only milliseconds in tier-0 code, and a short run (one query, a
-  // REPL session) never waits for an -O3 build it would not use.
+  // REPL session, a render of a few million rays) never waits for an -O3
+  // build it would not use.
   void tierUp(Entry e, bool f32) {
     const unsigned group = groupOf(e);
     std::lock_guard<std::mutex> tiers(tierMutex_);
+    if (group == groupOf(kPhiPacket))
+      packetsTier0_[f32].store(false, std::memory_order_relaxed);
     if (tieredUp_[f32] & group)
       return;
     tieredUp_[f32] |= group;
@@ -280,7 +309,12 @@ private:
   }
 
 public:
-  // Groups tiered up (their optimized builds finished, or failed).
+  // Groups tiering up (their optimized builds started), and tiered up
+  // (their builds finished, or failed).
+  int tierUpsStarted() const {
+    std::lock_guard<std::mutex> tiers(tierMutex_);
+    return static_cast<int>(tierUps_.size());
+  }
   int tierUpsDone() const { return tierUpsDone_.load(); }
   // Entry points the interpreter answers for (their compile failed).
   int fallbacks() const { return fallbacks_.load(); }
@@ -290,6 +324,7 @@ private:
   // Compiles the entries of `group` at optLevel (IR passes and code
   // generation), adds the object to the JIT and points their slots at it.
   Error build(unsigned group, bool f32, int optLevel, const std::string &thunkPrefix) {
+    const auto start = std::chrono::steady_clock::now();
     // A target machine per compile: groups may compile on two threads.
     auto tm = jtmb_.createTargetMachine();
     if (!tm)
@@ -323,6 +358,13 @@ private:
         return addr.takeError();
       slots_[f32][i].store(addr->toPtr<void *>(), std::memory_order_release);
     }
+    if (opt_.tiered && group == groupOf(kPhiPacket) && optLevel == 0 && opt_.optLevel > 0) {
+      const auto took = std::chrono::steady_clock::now() - start;
+      packetBudgetNs_[f32].store(kTierUpPacketFactor *
+                                     static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(took).count()),
+                                 std::memory_order_relaxed);
+      packetsTier0_[f32].store(true, std::memory_order_relaxed);
+    }
     return Error::success();
   }
 
@@ -345,6 +387,14 @@ private:
   template <Entry E, bool F32, class R, class... A> static R trampoline(const void *self, A... args) {
     auto *b = static_cast<const JitBackend *>(self);
     auto fn = reinterpret_cast<R (*)(const void *, A...)>(b->entry(E, F32));
+    if constexpr (E >= kPhiPacket) {
+      if (b->samplePacketCall(F32)) {
+        const auto start = std::chrono::steady_clock::now();
+        fn(b->fallbackSelf_.load(std::memory_order_relaxed), args...);
+        b->addPacketTime(F32, std::chrono::steady_clock::now() - start);
+        return;
+      }
+    }
     return fn(b->fallbackSelf_.load(std::memory_order_relaxed), args...);
   }
 
@@ -382,10 +432,17 @@ private:
   csgc_scene table_{};
   std::mutex mutex_[2][2]; // per precision and group (scalar, packets)
   std::thread ahead_;      // JitOptions::packetsAhead
-  // JitOptions::tiered: calls per entry, the groups tiered up, their builds.
+  // JitOptions::tiered: calls per scalar entry; per precision, whether its
+  // packets run tier-0 code, the time they ran it and the time their
+  // optimized build is expected to take; the groups tiered up, their builds.
   static constexpr uint32_t kTierUpCalls = 100000;
+  static constexpr uint64_t kTierUpPacketFactor = 10;
+  static constexpr uint32_t kPacketSample = 64;
   mutable std::atomic<uint32_t> calls_[2][kEntryCount] = {};
-  std::mutex tierMutex_;
+  std::atomic<bool> packetsTier0_[2] = {};
+  mutable std::atomic<uint64_t> packetTier0Ns_[2] = {};
+  std::atomic<uint64_t> packetBudgetNs_[2] = {};
+  mutable std::mutex tierMutex_;
   unsigned tieredUp_[2] = {0, 0};
   std::vector<std::thread> tierUps_;
   std::atomic<int> tierUpsDone_{0};
@@ -397,6 +454,11 @@ private:
 };
 
 } // namespace
+
+int tierUpsStarted(const Backend &backend) {
+  auto *jit = dynamic_cast<const JitBackend *>(&backend);
+  return jit ? jit->tierUpsStarted() : 0;
+}
 
 int tierUpsDone(const Backend &backend) {
   auto *jit = dynamic_cast<const JitBackend *>(&backend);

@@ -25,13 +25,15 @@ struct JitOptions {
   // start, on a background thread, while the scalar f64 ones compile (the
   // renderer uses both); 0: every group compiles on its first call.
   int packetsAhead = 0;
-  // Tiered: each scalar entry point (phi, hit, crossings) first compiles at
-  // -O0 (a fifth to a quarter of the -O3 compile time, 52-73% of the speed:
-  // the kernels still inline) and answers at once; after 100,000 calls of
-  // an entry its optLevel build starts on a background thread and replaces
-  // it when ready (the answers do not change: no fast-math). The packet
-  // entry points always compile at optLevel. For queries, the REPL and the
-  // renderer's framing and AOV rays; the benchmarks take optimized code.
+  // Tiered: each entry point first compiles at -O0 and answers at once
+  // (scalar phi, hit, crossings: a fifth to a quarter of the -O3 compile
+  // time, 52-73% of the speed: the kernels still inline; the packets: a
+  // tenth of it or less, 20-75% of the speed); its optLevel build starts on
+  // a background thread, after 100,000 calls of a scalar entry, or once a
+  // precision's packets have run for ten times as long as their -O0 build
+  // took, and replaces it when ready (the answers do not change: no
+  // fast-math). For queries, the REPL and the renderer; the benchmarks take
+  // optimized code.
   bool tiered = false;
 };
 
@@ -45,8 +47,10 @@ std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &
 // kPacketTableMinItems). Its compile time grows with these.
 size_t unrolledLeaves(const ir::Scene &scene);
 
-// For a tiered JIT backend: how many optimized builds have replaced tier-0
-// code so far (0 for any other backend). Tests wait on it.
+// For a tiered JIT backend: how many optimized builds have started, and how
+// many have replaced tier-0 code so far (0 for any other backend). Tests
+// wait on them.
+int tierUpsStarted(const Backend &backend);
 int tierUpsDone(const Backend &backend);
 
 // For a JIT backend: how many entry points (of the ten: five per precision)

@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 
 #include <cmath>
@@ -117,16 +118,31 @@ int compareTables(const csgc_scene &ref, const csgc_scene &jit, const std::vecto
   return hits;
 }
 
+// The JIT of each shared test scene with the default options, compiled
+// once for the test cases below that take it as it is: LLVM's time at -O3
+// is most of theirs. Entry points still compile on their first call.
+const Backend &defaultJit(size_t i) {
+  static const std::vector<ir::Scene> scenes = jitTestScenes();
+  static std::vector<std::unique_ptr<Backend>> compiled(scenes.size());
+  REQUIRE(i < scenes.size());
+  if (!compiled[i]) {
+    std::string error;
+    compiled[i] = jit::compileScene(scenes[i], {}, &error);
+    INFO(error);
+    REQUIRE(compiled[i]);
+  }
+  return *compiled[i];
+}
+
 } // namespace
 
 TEST_CASE("jit: f64 equals the interpreter to a few ulps on random rays", "[jit]") {
   std::vector<TestRay> rays = randomRays(300, 7);
-  for (const ir::Scene &scene : jitTestScenes()) {
+  const std::vector<ir::Scene> scenes = jitTestScenes();
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    const ir::Scene &scene = scenes[i];
     INFO("scene " << scene.name);
-    std::string error;
-    auto jit = jit::compileScene(scene, {}, &error);
-    INFO(error);
-    REQUIRE(jit);
+    const Backend *jit = &defaultJit(i);
     auto ref = makeInterpreterBackend(scene);
     int hits = compareTables<double>(ref->table(), jit->table(), rays, 4);
     CHECK(hits > 100); // the rays really exercise the scene
@@ -145,11 +161,11 @@ TEST_CASE("jit: the shared scenes include a BVH built in its children's frame", 
 
 TEST_CASE("jit: f32 agrees with the interpreter", "[jit]") {
   std::vector<TestRay> rays = randomRays(200, 11);
-  for (const ir::Scene &scene : jitTestScenes()) {
+  const std::vector<ir::Scene> scenes = jitTestScenes();
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    const ir::Scene &scene = scenes[i];
     INFO("scene " << scene.name);
-    std::string error;
-    auto jit = jit::compileScene(scene, {}, &error);
-    REQUIRE(jit);
+    const Backend *jit = &defaultJit(i);
     auto ref = makeInterpreterBackend(scene);
     CHECK(compareTables<float>(ref->table(), jit->table(), rays, 4) > 50);
   }
@@ -221,29 +237,102 @@ TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and
   CHECK(hits > 100);
 }
 
-TEST_CASE("jit: a tiered backend never rebuilds its packet entry points", "[jit]") {
-  // Packets compile at optLevel at once; calling them past the tier-up
-  // threshold must not start a second build (the renderer calls them).
-  const ir::Scene scene = jitTestScenes()[0];
+TEST_CASE("jit: tiered packets answer exactly as the optimized ones, and tier up once they ran for longer than they took to compile", "[jit]") {
+  // Tier-0 packets (-O0, calling csgc's own table walks) against optimized
+  // ones, bit for bit, on scenes with a BVH union, tables at the root and
+  // below it; on the first scene also while and after the packets tier up,
+  // which they do once they ran for ten times as long as their -O0 build
+  // took (the optimized build's expected time), not before (a short render
+  // never waits for an -O3 build it would not use).
+  const size_t which = GENERATE(0, 3, 5, 6, 8);
+  INFO("scene " << which);
+  const ir::Scene scene = jitTestScenes()[which];
+  std::string error;
+  auto full = jit::compileScene(scene, {}, &error);
+  REQUIRE(full);
   jit::JitOptions opt;
   opt.tiered = true;
-  std::string error;
-  auto jit = jit::compileScene(scene, opt, &error);
-  REQUIRE(jit);
-  const csgc_scene &s = jit->table();
-  const int W = s.packet_width_f32;
-  std::vector<float> rays(6 * W, 0.0f), t(W);
-  for (int l = 0; l < W; ++l) {
-    rays[l] = -3;         // o = (-3, 0, 0)
-    rays[3 * W + l] = 1;  // d = +x
+  auto tiered = jit::compileScene(scene, opt, &error);
+  INFO(error);
+  REQUIRE(tiered);
+  const csgc_scene &a = full->table(), &b = tiered->table();
+  const int V = a.packet_width_f32, W = a.packet_width_f64;
+  REQUIRE(b.packet_width_f32 == V);
+  const std::vector<TestRay> rays = randomRays(32 * V, 29);
+  const size_t packets = rays.size() / V;
+  std::vector<float> rf(6 * rays.size());
+  std::vector<double> rd(6 * rays.size());
+  for (size_t p = 0; p < packets; ++p)
+    for (int l = 0; l < V; ++l)
+      for (int k = 0; k < 3; ++k) {
+        const TestRay &r = rays[p * V + l];
+        rf[6 * V * p + k * V + l] = static_cast<float>(r.o[k]);
+        rf[6 * V * p + (3 + k) * V + l] = static_cast<float>(r.d[k]);
+        if (l < W) {
+          rd[6 * W * p + k * W + l] = r.o[k];
+          rd[6 * W * p + (3 + k) * W + l] = r.d[k];
+        }
+      }
+  int mismatches = 0, hits = 0;
+  std::chrono::steady_clock::duration inTiered{}; // time in the tiered backend's f32 packets
+  auto round = [&](bool f64) {
+    std::vector<float> ta(V), tb(V), ha(4 * V), hb(4 * V);
+    std::vector<int32_t> la(V), lb(V);
+    for (size_t p = 0; p < packets; ++p) {
+      const float *r = &rf[6 * V * p];
+      a.phi_packet_f32(a.self, r, 0, ta.data());
+      a.hit_packet_f32(a.self, r, 0, ha.data(), la.data());
+      const auto start = std::chrono::steady_clock::now();
+      b.phi_packet_f32(b.self, r, 0, tb.data());
+      b.hit_packet_f32(b.self, r, 0, hb.data(), lb.data());
+      inTiered += std::chrono::steady_clock::now() - start;
+      for (int l = 0; l < V; ++l)
+        hits += std::isfinite(ta[l]);
+      mismatches += std::memcmp(ta.data(), tb.data(), V * sizeof(float)) != 0 ||
+                    std::memcmp(ha.data(), hb.data(), 4 * V * sizeof(float)) != 0 || la != lb;
+      if (!f64)
+        continue;
+      std::vector<double> da(W), db(W), ea(4 * W), eb(4 * W);
+      std::vector<int32_t> ka(W), kb(W);
+      const double *q = &rd[6 * W * p];
+      a.phi_packet_f64(a.self, q, 0, da.data());
+      b.phi_packet_f64(b.self, q, 0, db.data());
+      a.hit_packet_f64(a.self, q, 0, ea.data(), ka.data());
+      b.hit_packet_f64(b.self, q, 0, eb.data(), kb.data());
+      mismatches += da != db || std::memcmp(ea.data(), eb.data(), 4 * W * sizeof(double)) != 0 || ka != kb;
+    }
+  };
+  // The first call builds the tier-0 packets: the time it takes is theirs.
+  const auto compiling = std::chrono::steady_clock::now();
+  std::vector<float> first(V);
+  b.phi_packet_f32(b.self, rf.data(), 0, first.data());
+  const auto compiled = std::chrono::steady_clock::now() - compiling;
+  round(true);
+  CHECK(mismatches == 0);
+  CHECK(hits > static_cast<int>(rays.size()) / 8);
+  if (which != 0)
+    return;
+  // In f32 only (the f64 packets keep their own time): no tier-up for the
+  // first two compile times (the start is due after ten: calls are timed by
+  // sampling, so allow for a slow sampled call), one by forty.
+  while (inTiered < 2 * compiled)
+    round(false);
+  CHECK(jit::tierUpsStarted(*tiered) == 0);
+  while (jit::tierUpsStarted(*tiered) == 0 && inTiered < 40 * compiled)
+    round(false);
+  INFO("tier-0 packets compiled in " << std::chrono::duration<double>(compiled).count() << " s, ran "
+                                     << std::chrono::duration<double>(inTiered).count() << " s");
+  CHECK(jit::tierUpsStarted(*tiered) == 1);
+  const auto start = std::chrono::steady_clock::now();
+  int after = 0;
+  while (after < 20 && std::chrono::steady_clock::now() - start < std::chrono::seconds(120)) {
+    after += jit::tierUpsDone(*tiered) == 1;
+    round(false);
   }
-  for (int i = 0; i < 100001; ++i)
-    s.phi_packet_f32(s.self, rays.data(), 0, t.data());
-  CHECK(t[0] == 2.0f); // the box face at x = -1 (inside the ball of radius 1.3)
-  auto start = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(1500))
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  CHECK(jit::tierUpsDone(*jit) == 0);
+  CHECK(after == 20); // the optimized packets took over
+  CHECK(jit::tierUpsStarted(*tiered) == 1); // and nothing else tiered up
+  CHECK(mismatches == 0);
+  CHECK(jit::fallbacksUsed(*tiered) == 0);
 }
 
 namespace {
@@ -313,13 +402,12 @@ TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
   int hits = 0;
   for (size_t i = 0; i < scenes.size(); ++i) {
     INFO("scene " << i);
-    auto jit = jit::compileScene(scenes[i], {}, &error);
-    REQUIRE(jit);
-    const csgc_scene &s = jit->table();
+    const Backend &jit = defaultJit(i);
+    const csgc_scene &s = jit.table();
     CHECK(s.packet_width_f64 == w.f64);
     CHECK(s.packet_width_f32 == w.f32);
     hits += checkPacketsAgainstScalar(s, 17 + i, 8);
-    CHECK(jit::fallbacksUsed(*jit) == 0); // the JIT's packets answered, not the interpreter's
+    CHECK(jit::fallbacksUsed(jit) == 0); // the JIT's packets answered, not the interpreter's
   }
   CHECK(hits > 0);
 }
@@ -755,8 +843,12 @@ TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, wi
     REQUIRE(!root.wideBvh.empty());
     REQUIRE(root.bvhFramed() == (framed == 1));
     REQUIRE((jit::tableKind(scene, scene.root) >= 0) == (framed == 4));
-    // The packets' code has the walk (and compiled: no fallback).
-    const std::string ir = jit::emitLlvmIr(scene, {}, &error);
+    // The packets' code has the walk (and compiled: no fallback). The
+    // optimized IR of the first scene (the others' IR as emitted: the
+    // optimizer's time on them is spent once, below).
+    jit::JitOptions emitted;
+    emitted.optLevel = framed == 0 ? 3 : 0;
+    const std::string ir = jit::emitLlvmIr(scene, emitted, &error);
     INFO(error);
     CHECK(ir.find("_packet_walk_f32") != std::string::npos);
     CHECK(ir.find("_packet_walk_f64") != std::string::npos);
