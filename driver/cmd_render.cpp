@@ -5,6 +5,7 @@
 #include "driver/scene_view.h"
 
 #include "render/cli.h"
+#include "render/image_writer.h"
 #include "render/renderer.h"
 
 #include <cstdio>
@@ -59,11 +60,9 @@ Command addRender(CLI::App &app) {
     render::RenderOptions &opt = a->opt;
     std::string error;
     opt.onTemporary = trackTemporary; // an interrupt removes the files being written
-    // Bad outputs are reported before any work is done.
-    if (!render::validateOutputs(opt, &error)) {
-      std::fprintf(stderr, "csgc: error: %s\n", error.c_str());
-      return 1;
-    }
+    // The image writer (OpenImageIO: 0.4 s to load) loads while the scene
+    // compiles; bad outputs are reported once it is in, before any rendering.
+    render::preloadImageWriter();
     auto c = compileFile(a->path, StopAfter::Lower, a->check);
     if (!c || !c->scene)
       return 1;
@@ -81,6 +80,10 @@ Command addRender(CLI::App &app) {
     use.tiered = !a->optimized;
     auto backend = makeBackend(*c->scene, kind, use);
     warmUpForRender(backend->table(), opt);
+    if (!render::validateOutputs(opt, &error)) {
+      std::fprintf(stderr, "csgc: error: %s\n", error.c_str());
+      return 1;
+    }
     render::SceneView view = sceneView(*c->scene, backend->table());
     if (!opt.quiet && opt.progress && stderrIsTerminal()) {
       auto drawn = std::make_shared<bool>(false);

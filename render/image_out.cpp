@@ -1,9 +1,8 @@
 // image_out.cpp: output checks, temporary files and renames.
 #include "render/image_out.h"
 
+#include "render/image_writer.h"
 #include "render/shade.h"
-
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <atomic>
@@ -76,11 +75,12 @@ bool checkOutput(const Output &o, const RenderOptions &opt, std::string *error) 
   };
   std::string ext = extensionOf(o.path);
   if (ext.empty()) return fail("no file extension to choose the image format by");
-  auto writer = OIIO::ImageOutput::create(o.path);
-  if (!writer) {
-    (void)OIIO::geterror(); // clear OIIO's pending message
+  std::string why;
+  const ImageWriter *writer = imageWriter(&why);
+  if (!writer) return fail(why);
+  char reason[512] = "";
+  if (!writer->canWrite(o.path.c_str(), reason, sizeof reason))
     return fail(fmt::format("unknown image format '.{}'", ext));
-  }
   if (o.kind != Kind::Color && !floatFormat(ext))
     return fail(fmt::format("'.{}' cannot hold float data: use .exr or .tif", ext));
   std::error_code ec;
@@ -103,20 +103,24 @@ bool checkOutput(const Output &o, const RenderOptions &opt, std::string *error) 
 }
 
 bool writeOne(const Frame &f, const Output &o, const std::string &tempPath, std::string *error) {
-  auto writer = OIIO::ImageOutput::create(o.path);
-  if (!writer) {
-    if (error) *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(OIIO::geterror()));
+  auto fail = [&](const std::string &why) {
+    if (error) *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(why));
     return false;
-  }
+  };
+  std::string why;
+  const ImageWriter *writer = imageWriter(&why);
+  if (!writer) return fail(why);
   std::string ext = extensionOf(o.path);
   size_t pixels = size_t(f.w) * size_t(f.h);
   std::vector<float> data;
-  OIIO::ImageSpec spec;
+  csgc_image image{f.w, f.h, 0, CSGC_IMAGE_FLOAT, nullptr, nullptr, nullptr, CSGC_IMAGE_FLOAT};
+  static const char *const kDepth[] = {"Z"}, *const kNormals[] = {"N.X", "N.Y", "N.Z"}, *const kIds[] = {"id"};
   switch (o.kind) {
   case Kind::Color: {
     bool linear = linearFormat(ext);
-    spec = OIIO::ImageSpec(f.w, f.h, 3, linear ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", linear ? "Linear" : "sRGB");
+    image.channels = 3;
+    image.type = linear ? CSGC_IMAGE_FLOAT : CSGC_IMAGE_UINT8;
+    image.color_space = linear ? "Linear" : "sRGB";
     data.resize(3 * pixels);
     uint64_t state = 0x2545F4914F6CDD1Dull;
     for (size_t k = 0; k < 3 * pixels; ++k) {
@@ -135,40 +139,37 @@ bool writeOne(const Frame &f, const Output &o, const std::string &tempPath, std:
     break;
   }
   case Kind::Depth:
-    spec = OIIO::ImageSpec(f.w, f.h, 1, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = {"Z"};
+    image.channels = 1;
+    image.channel_names = kDepth;
     data = f.depth;
     break;
   case Kind::Normals:
-    spec = OIIO::ImageSpec(f.w, f.h, 3, OIIO::TypeDesc::FLOAT);
-    spec.channelnames = {"N.X", "N.Y", "N.Z"};
+    image.channels = 3;
+    image.channel_names = kNormals;
     data = f.normals;
     break;
   case Kind::LeafIds: {
     bool asInt = ext != "exr";
-    spec = OIIO::ImageSpec(f.w, f.h, 1, asInt ? OIIO::TypeDesc::INT32 : OIIO::TypeDesc::FLOAT);
-    spec.channelnames = {"id"};
+    image.channels = 1;
+    image.channel_names = kIds;
     if (asInt) {
-      bool ok = writer->open(tempPath, spec) &&
-                writer->write_image(OIIO::TypeDesc::INT32, f.leaf.data()) && writer->close();
-      if (!ok && error)
-        *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(writer->geterror()));
-      return ok;
+      image.type = image.data_type = CSGC_IMAGE_INT32;
+      image.data = f.leaf.data();
+      if (f.leaf.size() != pixels) return fail("internal error: no data");
+      break;
     }
     data.resize(pixels);
     for (size_t k = 0; k < pixels; ++k) data[k] = float(f.leaf[k]);
     break;
   }
   }
-  if (data.size() != pixels * size_t(spec.nchannels)) {
-    if (error) *error = fmt::format("internal error: no data for {} '{}'", o.what, o.path);
-    return false;
+  if (image.data_type == CSGC_IMAGE_FLOAT) {
+    if (data.size() != pixels * size_t(image.channels)) return fail("internal error: no data");
+    image.data = data.data();
   }
-  bool ok = writer->open(tempPath, spec) && writer->write_image(OIIO::TypeDesc::FLOAT, data.data()) &&
-            writer->close();
-  if (!ok && error)
-    *error = fmt::format("cannot write {} '{}': {}", o.what, o.path, lowerFirst(writer->geterror()));
-  return ok;
+  char reason[512] = "";
+  if (!writer->write(o.path.c_str(), tempPath.c_str(), &image, reason, sizeof reason)) return fail(reason);
+  return true;
 }
 
 } // namespace

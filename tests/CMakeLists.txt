@@ -1,7 +1,8 @@
 # One Catch2 executable (tests/unit/*.cpp) plus the file-driven language tests.
 file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(csgc_tests ${unit_sources})
-target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_render Catch2::Catch2 fmt::fmt)
+target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_render Catch2::Catch2 fmt::fmt
+                                         PkgConfig::OIIO) # render_files.cpp reads the images back
 target_compile_definitions(csgc_tests PRIVATE CSGC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSGC_BINARY="$<TARGET_FILE:csgc>")
 add_dependencies(csgc_tests csgc)
 # One ctest entry per source file (Catch2's -# adds a [#file] tag to each test

@@ -1,10 +1,12 @@
 // render_files.cpp: images written through OpenImageIO, and output errors.
+#include "render/image_writer.h"
 #include "render/shade.h"
 #include "tests/unit/render_support.h"
 
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <unistd.h>
 
@@ -151,4 +153,28 @@ TEST_CASE("render files: bad outputs fail before any work and leave no file", "[
   opt.output = "/dev/null/picture.png";
   CHECK_FALSE(renderToFiles(view, opt, nullptr, &error));
   CHECK(error.rfind("cannot write image '/dev/null/picture.png':", 0) == 0);
+}
+
+TEST_CASE("render: OpenImageIO is a module loaded for images, not a library csgc starts with", "[render]") {
+  // Its ~250 libraries took 0.4-0.5 s to load at every command's start.
+  std::string error;
+  const ImageWriter *writer = imageWriter(&error);
+  INFO(error);
+  REQUIRE(writer);
+  char why[256] = "";
+  CHECK(writer->canWrite("picture.png", why, sizeof why) == 1);
+  CHECK(writer->canWrite("picture.exr", why, sizeof why) == 1);
+  CHECK(writer->canWrite("picture.xyz", why, sizeof why) == 0);
+  CHECK(std::string(why).size() > 0);
+  // The executable itself needs no OpenImageIO (nor does the renderer's library).
+  std::string dynamic;
+  if (FILE *p = popen("readelf -d '" CSGC_BINARY "'", "r")) {
+    char line[512];
+    while (std::fgets(line, sizeof line, p))
+      dynamic += line;
+    pclose(p);
+  }
+  CHECK(dynamic.find("(NEEDED)") != std::string::npos); // readelf ran and listed them
+  CHECK(dynamic.find("libLLVM") != std::string::npos);
+  CHECK(dynamic.find("libOpenImageIO") == std::string::npos);
 }
