@@ -224,7 +224,7 @@ public:
         if (calls_[f32][e].fetch_add(1, std::memory_order_relaxed) + 1 == kTierUpCalls)
           const_cast<JitBackend *>(this)->tierUp(e, f32);
       }
-      // (The packets tier up on the time they take: see packetTrampoline.)
+      // (The packets tier up on the time they take: samplePacketCall.)
     }
     if (fn)
       return fn;
@@ -291,8 +291,8 @@ private:
   // the tier-0 code when it is ready (the slots are atomic, and tier-0 code
   // stays valid for calls in flight). Before the threshold a caller has
   // spent only milliseconds in tier-0 code, and a short run (one query, a
-  // REPL session, a render of a few million rays) never waits for an -O3
-  // build it would not use.
+  // REPL session, a short render) never waits for an -O3 build it would not
+  // use.
   void tierUp(Entry e, bool f32) {
     const unsigned group = groupOf(e);
     std::lock_guard<std::mutex> tiers(tierMutex_);
