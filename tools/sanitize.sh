@@ -3,6 +3,8 @@
 # and UndefinedBehaviorSanitizer (-DCSGC_SANITIZE=ON) in build-asan; any
 # sanitizer report fails the test it happens in. Extra arguments go to ctest
 # (e.g. -E 'openscad/' to leave out the OpenSCAD conformance tests).
+# CSGC_ASAN_TARGETS: the ninja targets to build (default: all; "csgc
+# csgc_tests" is enough for every test but the OpenSCAD ones).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${CSGC_ASAN_BUILD:-build-asan}"
@@ -18,7 +20,8 @@ if [ -d "build/$cache" ] && [ ! -d "$build/$cache" ]; then
   mkdir -p "$build/$(dirname "$cache")"
   cp -a "build/$cache" "$build/$cache"
 fi
-ninja -C "$build" >&2
+# shellcheck disable=SC2086 # (a list of targets)
+ninja -C "$build" ${CSGC_ASAN_TARGETS:-} >&2
 
 # Leaks count as failures; UBSan stops at the first report (the build passes
 # -fno-sanitize-recover) and says where.
