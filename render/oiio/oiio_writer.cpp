@@ -4,7 +4,6 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include <cctype>
 #include <cstdio>
 #include <string>
 

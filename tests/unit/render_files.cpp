@@ -166,7 +166,7 @@ TEST_CASE("render: OpenImageIO is a module loaded for images, not a library csgc
   CHECK(writer->canWrite("picture.exr", why, sizeof why) == 1);
   CHECK(writer->canWrite("picture.xyz", why, sizeof why) == 0);
   CHECK(std::string(why).size() > 0);
-  // The executable itself needs no OpenImageIO (nor does the renderer's library).
+  // The executable itself needs no OpenImageIO.
   std::string dynamic;
   if (FILE *p = popen("readelf -d '" CSGC_BINARY "'", "r")) {
     char line[512];
