@@ -2462,8 +2462,14 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
       continue;
     f.setLinkage(GlobalValue::InternalLinkage);
     f.setComdat(nullptr);
-    f.removeFnAttr(Attribute::NoInline);
     f.removeFnAttr(Attribute::OptimizeNone);
+    f.removeFnAttr("target-cpu");
+    f.removeFnAttr("target-features");
+    f.removeFnAttr("tune-cpu");
+    // A kernel the source marks noinline (a rare path kept out of a hot
+    // loop's code) stays a call.
+    if (f.hasFnAttribute(Attribute::NoInline))
+      continue;
     // The span-list kernels work on run-time data only, so inlining them at
     // every boolean buys little and costs compile time: the inliner decides.
     // (Not the packet lists' kernels: their capacities are constants of the
@@ -2474,9 +2480,6 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
                        n.contains("_first_crossing_") || n.contains("_crossing_list_") || n.contains("_table_"));
     if (!listKernel)
       f.addFnAttr(Attribute::AlwaysInline);
-    f.removeFnAttr("target-cpu");
-    f.removeFnAttr("target-features");
-    f.removeFnAttr("tune-cpu");
   }
   for (bool f32 : {false, true}) {
     if (f32 ? !opt.f32 : !opt.f64)

@@ -3,20 +3,23 @@
 // The packet entry points of such a scene (phi_packet, hit_packet) walk the
 // union's wide BVH once for all W lanes instead of once per lane: a node's
 // four child boxes are tested against every lane at once (vectors of W
-// lanes, the same operations lane by lane as wideIntervals(), so the same
-// intervals), a child is visited by the lanes whose lines meet its box (a
-// ball by all of them at once: packetSphere(), sphereInterval()'s roots), and
-// the children are taken nearest first (by the first lane that meets them).
-// Each lane keeps its own merged spans and crossing and its own pruning: a
-// node or item is put aside for the lanes whose crossing it starts past (by
-// more than twice the tolerance) and taken back for those whose crossing
-// moves past it, as tableWalk() does for one line. So each lane visits every
-// child that its own walk would not have put aside for good, and merges them
-// into the same union: the answers are tableFirst()'s, lane by lane (tests
-// check them bit for bit). Lines that need the general box test (a zero or
-// overflowing reciprocal), and lanes that need more room than the packet
-// walk has (kPacketStack, kPacketAside, kPacketSpans), are left to
-// tableFirst(), in the caller's scratch (tableFirstScratchBytes()).
+// lanes; an item's box by the same operations lane by lane as
+// wideIntervals(), so the same intervals; a node's box, where the root box
+// is bounded, by a cheaper test whose intervals contain those:
+// PacketLines::bound()), a child is visited by the lanes whose lines meet
+// its box (a ball by all of them at once: packetSphere(), sphereInterval()'s
+// roots), and the children are taken nearest first (by the first lane that
+// meets them). Each lane keeps its own merged spans and crossing and its own
+// pruning: a node or item is put aside for the lanes whose crossing it
+// starts past (by more than twice the tolerance) and taken back for those
+// whose crossing moves past it, as tableWalk() does for one line. So each
+// lane visits every child that its own walk would not have put aside for
+// good (and perhaps a few more nodes, whose items start past its crossing),
+// and merges them into the same union: the answers are tableFirst()'s, lane
+// by lane (tests check them bit for bit). Lines that need the general box
+// test (a zero or overflowing reciprocal), and lanes that need more room
+// than the packet walk has (kPacketStack, kPacketAside, kPacketSpans), are
+// left to tableFirst(), in the caller's scratch (tableFirstScratchBytes()).
 #pragma once
 
 #include "runtime/kernels/table_union.h"
@@ -29,7 +32,9 @@ namespace csgc::kernels {
 
 // W lines (LineBoxes, none general) side by side, and one box tested
 // against all of them: intervals() is LineBoxes::interval lane by lane (the
-// same operations as wideIntervals(), in vectors of W lanes).
+// same operations as wideIntervals(), in vectors of W lanes), or, once
+// bound() has given each lane one widening for every box within a root box,
+// a looser interval that contains it.
 template <class T, int W> struct PacketLines {
   static_assert(W >= 1 && W <= 32, "lanes are bits of a 32-bit mask");
   typedef T V __attribute__((vector_size(W * sizeof(T))));
@@ -38,6 +43,34 @@ template <class T, int W> struct PacketLines {
   V o[3], inv[3], pad[3];
   I pos[3]; // -1 where the near plane is lo (d[k] > 0)
   bool padded = false; // every lane's boxes widened by its pad (a frame)
+  bool bounded = false; // widen every box's interval by `widening` (bound())
+  V widening;
+
+  // LineBoxes::interval widens a box's slab interval [tn, tf] by 2 gamma(3)
+  // max(|tn|, |tf|), the bound on its rounding error (bvh.h): each end's
+  // error is at most gamma(3) times its own size (pbrt). Where the line
+  // meets a box, both ends are points of the box, so any bound on |t| over
+  // the box serves as well: here, one per lane for every box within `box`
+  // (lo, hi; each widened by the lane's pad), (|o - c|_1 + h1) / |d|_inf
+  // with c its centre and h1 its half extents' sum (1 / |d|_inf is the
+  // least |inv[k]|), rounded up. A box the line meets is met, with an
+  // interval that contains interval()'s; one it misses may be met (a
+  // walk visits it for nothing). Saves the per-box |tn|, |tf| and their max
+  // (a fifth of a box test). Only where every lane in `lanes` has a finite
+  // bound (a bounded root box, no overflow); else intervals() stays exact.
+  void bound(const T box[6], uint32_t lanes) {
+    const T u = std::numeric_limits<T>::epsilon() / 2;
+    const T slack = 2 * (3 * u / (1 - 3 * u));
+    V r = V{}, least = V{} + std::numeric_limits<T>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      const T c = box[k] / 2 + box[3 + k] / 2, h = box[3 + k] / 2 - box[k] / 2;
+      const V g = o[k] - c, a = inv[k] > -inv[k] ? inv[k] : -inv[k];
+      r += (g > -g ? g : -g) + (h + (pad[k] > -pad[k] ? pad[k] : -pad[k]));
+      least = least < a ? least : a;
+    }
+    widening = slack * (r * least) * (1 + 32 * u);
+    bounded = (bits(widening < std::numeric_limits<T>::infinity()) & lanes) == lanes;
+  }
 
   // Lane l: `line` (not general), widened or not like every other lane.
   void set(int l, const LineBoxes<T> &line) {
@@ -51,8 +84,10 @@ template <class T, int W> struct PacketLines {
   }
 
   // Bit l set when lane l's line meets the box [lo, hi] with tFar >= wlo;
-  // tNear, tFar its interval.
-  [[gnu::always_inline]] uint32_t intervals(const T lo[3], const T hi[3], T wlo, V &tNear, V &tFar) const {
+  // tNear, tFar its interval: interval()'s, or with `loose` (and bound()
+  // done) one that contains it.
+  [[gnu::always_inline]] uint32_t intervals(const T lo[3], const T hi[3], T wlo, V &tNear, V &tFar,
+                                            bool loose = false) const {
     const T inf = std::numeric_limits<T>::infinity();
     const T u = std::numeric_limits<T>::epsilon() / 2;
     const T slack = 2 * (3 * u / (1 - 3 * u));
@@ -69,11 +104,16 @@ template <class T, int W> struct PacketLines {
       tn = tn > t0 ? tn : t0;
       tf = tf < t1 ? tf : t1;
     }
-    const V an = tn > -tn ? tn : -tn, af = tf > -tf ? tf : -tf;
-    const V m = an > af ? an : af;
-    const V w = V(I(slack * m) & I(m < inf));
-    tNear = tn - w;
-    tFar = tf + w;
+    if (loose && bounded) {
+      tNear = tn - widening;
+      tFar = tf + widening;
+    } else {
+      const V an = tn > -tn ? tn : -tn, af = tf > -tf ? tf : -tf;
+      const V m = an > af ? an : af;
+      const V w = V(I(slack * m) & I(m < inf));
+      tNear = tn - w;
+      tFar = tf + w;
+    }
     return bits((tNear <= tFar) & (tFar >= wlo));
   }
 
@@ -154,6 +194,16 @@ template <class T, int W> struct PacketEntry {
 // unusually many children) is left to tableFirst(), which has room for any.
 constexpr int32_t kPacketStack = 64, kPacketAside = 32, kPacketSpans = 16;
 
+// tableFirst() for the lanes the packet walk leaves: one call (the JIT keeps
+// what the source marks noinline), not a copy inlined at each of its call
+// sites, which made the walk's code nine times larger and its -O3 compile
+// four to six times longer.
+template <class T, int32_t Kind>
+[[gnu::noinline]] T tableFirstLane(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, T extent,
+                                   int32_t *tag, int32_t *entering, void *scratch) {
+  return tableFirst<T, Kind>(u, o, d, tmin, extent, tag, entering, scratch);
+}
+
 template <class T, int32_t Kind, int W>
 void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T *tOut, int32_t *tagOut,
                       int32_t *enteringOut, void *scratch) {
@@ -192,7 +242,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     const T d0 = d[0][0] * d[0][0] + d[0][1] * d[0][1] + d[0][2] * d[0][2];
     if (Lines::bits((dot > 0) & (dot * dot >= T(0.9) * dd * d0) & (apart <= extent / 8)) != all) {
       for (int l = 0; l < W; ++l)
-        tOut[l] = tableFirst<T, Kind>(u, o[l], d[l], tmin, extent, &tagOut[l], &enteringOut[l], scratch);
+        tOut[l] = tableFirstLane<T, Kind>(u, o[l], d[l], tmin, extent, &tagOut[l], &enteringOut[l], scratch);
       return;
     }
   }
@@ -225,6 +275,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
   }
   const T wlo = tmin - 2 * tolerance(tmin, extent);
+  lines.bound(u.box, packet);
 
   // Each lane's merged spans (ping-pong) and its crossing so far.
   Span<T> spans[W][2][kPacketSpans];
@@ -335,36 +386,36 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     // The children the live lanes meet, nearest (by the first of those
     // lanes: the order does not change the answers) popped first.
     const TableNode<T> &n = u.nodes[e.node];
-    Entry next[kTableArity];
     T key[kTableArity];
     int met = 0;
     for (int j = 0; j < n.count; ++j) {
       const T lo[3] = {n.boxes.lo[0][j], n.boxes.lo[1][j], n.boxes.lo[2][j]};
       const T hi[3] = {n.boxes.hi[0][j], n.boxes.hi[1][j], n.boxes.hi[2][j]};
       V tn, tf;
-      const uint32_t in = lines.intervals(lo, hi, wlo, tn, tf) & live;
+      // (Items by interval() itself, as tableWalk() tests them: the spans
+      // each lane forms are those of the items its own walk would meet.)
+      const uint32_t in = lines.intervals(lo, hi, wlo, tn, tf, n.child[j] >= 0) & live;
       if (!in)
         continue;
       const T nearest = tn[__builtin_ctz(in)];
-      int at = met++; // insertion by decreasing key: the nearest last, popped first
+      int at = met++; // insertion above top by decreasing key: the nearest last, popped first
       while (at > 0 && key[at - 1] < nearest) {
-        next[at] = next[at - 1];
+        stack[top + at] = stack[top + at - 1];
         key[at] = key[at - 1];
         --at;
       }
-      next[at].node = n.child[j];
-      next[at].lanes = in;
-      next[at].tNear = tn;
+      stack[top + at].node = n.child[j];
+      stack[top + at].lanes = in;
+      stack[top + at].tNear = tn;
       key[at] = nearest;
     }
     // (The stack has room for what a walk of the tree's depth pushes, plus
     // the entry taken back.)
-    for (int j = 0; j < met; ++j)
-      stack[top++] = next[j];
+    top += met;
   }
   for (int l = 0; l < W; ++l) {
     if (!(walking >> l & 1)) {
-      tOut[l] = tableFirst<T, Kind>(u, o[l], d[l], tmin, extent, &tagOut[l], &enteringOut[l], scratch);
+      tOut[l] = tableFirstLane<T, Kind>(u, o[l], d[l], tmin, extent, &tagOut[l], &enteringOut[l], scratch);
     } else if (accN[l] == 0) {
       tOut[l] = inf;
       tagOut[l] = -1;

@@ -412,6 +412,39 @@ TEMPLATE_TEST_CASE("kernels: a wide node's box tests give LineBoxes::interval's 
   CHECK(differing == 0);
 }
 
+// The lines of forEachLine that are not general (the packets' box tests).
+template <class T> struct PacketTestLine {
+  T o[3], d[3], inv[3];
+};
+template <class T> std::vector<PacketTestLine<T>> packetTestLines() {
+  std::vector<PacketTestLine<T>> all;
+  forEachLine<T>([&](const T o[3], const T d[3], const T inv[3]) {
+    if (LineBoxes<T>(o, d, inv).general)
+      return;
+    PacketTestLine<T> l;
+    for (int k = 0; k < 3; ++k)
+      l.o[k] = o[k], l.d[k] = d[k], l.inv[k] = inv[k];
+    all.push_back(l);
+  });
+  return all;
+}
+
+// Lanes l of `packet`: the lines all[first + l], widened by pad if any
+// (line: the same lines one by one).
+template <class T, int W>
+void setPacket(const std::vector<PacketTestLine<T>> &all, size_t first, const T *pad, std::vector<LineBoxes<T>> &line,
+               PacketLines<T, W> &packet) {
+  line.clear();
+  line.reserve(W);
+  for (int l = 0; l < W; ++l) {
+    const PacketTestLine<T> &x = all[first + l];
+    line.emplace_back(x.o, x.d, x.inv);
+    if (pad)
+      line.back().widen(pad);
+    packet.set(l, line.back());
+  }
+}
+
 TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's answers lane by lane", "[kernels]",
                    float, double) {
   // PacketLines (table_packet.h): W lines of forEachLine (those that are not
@@ -423,18 +456,7 @@ TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's ans
   const T boxes[][6] = {{0, 0, 0, 1, 1, 1},       {-1, -1, -1, 1, 1, 1}, {0.5, 0, -inf, 0.5, 2, inf},
                         {-inf, -inf, 0, inf, inf, 1}, {1, 1, 1, 3, 3, 3}, {-3, 0.25, 0.5, -2, 0.75, 0.625}};
   const T windows[] = {-inf, T(0.2), T(1.5), T(-2)};
-  struct Line {
-    T o[3], d[3], inv[3];
-  };
-  std::vector<Line> all;
-  forEachLine<T>([&](const T o[3], const T d[3], const T inv[3]) {
-    if (LineBoxes<T>(o, d, inv).general)
-      return;
-    Line l;
-    for (int k = 0; k < 3; ++k)
-      l.o[k] = o[k], l.d[k] = d[k], l.inv[k] = inv[k];
-    all.push_back(l);
-  });
+  const std::vector<PacketTestLine<T>> all = packetTestLines<T>();
   REQUIRE(all.size() > 1000);
   int checked = 0, differing = 0, hits = 0;
   const T pad[3] = {T(0.25), T(0), T(1e-3)};
@@ -442,14 +464,7 @@ TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's ans
     for (size_t first = 0; first + W <= all.size(); first += W / 2) {
       PacketLines<T, W> lanes;
       std::vector<LineBoxes<T>> line;
-      for (int l = 0; l < W; ++l) {
-        const Line &x = all[first + l];
-        line.emplace_back(x.o, x.d, x.inv);
-        if (padded)
-          line.back().widen(pad);
-      }
-      for (int l = 0; l < W; ++l)
-        lanes.set(l, line[l]);
+      setPacket(all, first, padded ? pad : nullptr, line, lanes);
       for (const auto &b : boxes)
         for (T wlo : windows) {
           typename PacketLines<T, W>::V tn, tf;
@@ -467,6 +482,94 @@ TEMPLATE_TEST_CASE("kernels: a packet's box tests give LineBoxes::interval's ans
   CHECK(checked > 50000);
   CHECK(hits > checked / 10);
   CHECK(differing == 0);
+}
+
+TEMPLATE_TEST_CASE("kernels: a packet's bounded box tests contain LineBoxes::interval's, widened by at most the bound",
+                   "[kernels]", float, double) {
+  // PacketLines::bound (table_packet.h): one widening per lane for every box
+  // within a root box, from a bound on |t| over the root box. Where a lane's
+  // line meets a box (interval()), the loose test meets it too, with an
+  // interval that contains interval()'s and is at most the lane's widening
+  // wider at each end; the slab ends of every box it meets lie within the
+  // bound; and an unbounded root box leaves the tests exact.
+  using T = TestType;
+  constexpr int W = 16 / (sizeof(T) / 4) / 1;
+  const T u = std::numeric_limits<T>::epsilon() / 2;
+  const T slack = 2 * (3 * u / (1 - 3 * u));
+  const T root[6] = {-3, -1, -1, 3, 3, 3};
+  const T boxes[][6] = {{0, 0, 0, 1, 1, 1}, {-1, -1, -1, 1, 1, 1}, {0.5, 0, -1, 0.5, 2, 1},
+                        {1, 1, 1, 3, 3, 3}, {-3, 0.25, 0.5, -2, 0.75, 0.625}, {-3, -1, -1, 3, 3, 3}};
+  const std::vector<PacketTestLine<T>> all = packetTestLines<T>();
+  REQUIRE(all.size() > 1000);
+  int checked = 0, hits = 0, missed = 0, outside = 0, tooWide = 0, beyondBound = 0, exactOnes = 0;
+  const T pad[3] = {T(0.25), T(0), T(1e-3)};
+  const uint32_t lanes = W == 32 ? ~0u : (1u << W) - 1;
+  for (bool padded : {false, true})
+    for (size_t first = 0; first + W <= all.size(); first += W / 2) {
+      PacketLines<T, W> packet;
+      std::vector<LineBoxes<T>> line;
+      setPacket(all, first, padded ? pad : nullptr, line, packet);
+      packet.bound(root, lanes);
+      if (!packet.bounded) // (lines from far away: a bound that overflows)
+        continue;
+      for (int l = 0; l < W; ++l) { // the bound, against one formed in long double
+        const PacketTestLine<T> &x = all[first + l];
+        long double r = 0, dInf = 0;
+        for (int k = 0; k < 3; ++k) {
+          const long double c = ((long double)root[k] + root[3 + k]) / 2;
+          r += std::fabs(x.o[k] - c) + ((long double)root[3 + k] - root[k]) / 2 + (padded ? pad[k] : 0);
+          dInf = std::max(dInf, 1 / std::fabs((long double)x.inv[k]));
+        }
+        const long double bound = r / dInf;
+        CHECK(packet.widening[l] >= slack * bound);
+        CHECK(packet.widening[l] <= slack * bound * (1 + 64 * (long double)u));
+      }
+      for (const auto &b : boxes)
+        for (T wlo : {-std::numeric_limits<T>::infinity(), T(0.2), T(-2)}) {
+          typename PacketLines<T, W>::V tn, tf;
+          const uint32_t mask = packet.intervals(b, b + 3, wlo, tn, tf, true);
+          for (int l = 0; l < W; ++l) {
+            ++checked;
+            T n = 0, f = 0;
+            const bool meets = line[l].interval(b, n, f) && f >= wlo;
+            hits += meets;
+            if (meets && !(mask >> l & 1))
+              ++missed;
+            if (meets && (!(tn[l] <= n) || !(tf[l] >= f)))
+              ++outside;
+            if (meets && (n - tn[l] > packet.widening[l] * (1 + 4 * u) || tf[l] - f > packet.widening[l] * (1 + 4 * u)))
+              ++tooWide;
+            T rn, rf;
+            line[l].slabs(b, rn, rf);
+            if (mask >> l & 1 && meets && std::max(std::fabs(rn), std::fabs(rf)) > packet.widening[l] / slack)
+              ++beyondBound;
+          }
+        }
+    }
+  // An unbounded root box: no bound, and intervals() as interval() (the
+  // test above).
+  {
+    PacketLines<T, W> packet;
+    for (int l = 0; l < W; ++l)
+      packet.set(l, LineBoxes<T>(all[l].o, all[l].d, all[l].inv));
+    const T inf = std::numeric_limits<T>::infinity();
+    const T open[6] = {-inf, -1, -1, 3, 3, 3};
+    packet.bound(open, lanes);
+    CHECK_FALSE(packet.bounded);
+    typename PacketLines<T, W>::V tn, tf, en, ef;
+    const uint32_t loose = packet.intervals(boxes[0], boxes[0] + 3, -inf, tn, tf, true);
+    const uint32_t exact = packet.intervals(boxes[0], boxes[0] + 3, -inf, en, ef);
+    exactOnes += loose == exact;
+    for (int l = 0; l < W; ++l)
+      exactOnes += (!(loose >> l & 1) || (tn[l] == en[l] && tf[l] == ef[l]));
+  }
+  CHECK(checked > 50000);
+  CHECK(hits > checked / 10);
+  CHECK(missed == 0);
+  CHECK(outside == 0);
+  CHECK(tooWide == 0);
+  CHECK(beyondBound == 0);
+  CHECK(exactOnes == W + 1);
 }
 
 TEMPLATE_TEST_CASE("kernels: a packet's ball test gives sphereInterval's roots lane by lane", "[kernels]", float,

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <iomanip>
 #include <random>
+#include <sstream>
 #include <limits>
 #include <thread>
 
@@ -442,6 +443,23 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
     for (const ir::Node &n : scene.nodes)
       nodeFramed += n.bvhFramed();
     REQUIRE(nodeFramed == framed);
+    if (!framed) {
+      // The lanes left to the scalar walk call it (a kernel the source marks
+      // noinline stays a function in the optimized code), instead of a copy
+      // inlined at each call site.
+      jit::JitOptions optimized;
+      const std::string ir = jit::emitLlvmIr(scene, optimized, &error);
+      INFO(error);
+      auto defined = [&](const std::string &name) {
+        std::istringstream lines(ir);
+        for (std::string line; std::getline(lines, line);)
+          if (line.rfind("define ", 0) == 0 && line.find(name) != std::string::npos)
+            return true;
+        return false;
+      };
+      CHECK(defined("@_ZN4csgc7kernels14tableFirstLaneIfLi0"));
+      CHECK(defined("@_ZN4csgc7kernels14tableFirstLaneIdLi0"));
+    }
     auto jit = jit::compileScene(scene, {}, &error);
     INFO(error);
     REQUIRE(jit);
