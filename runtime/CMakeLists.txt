@@ -50,15 +50,41 @@ add_library(csgc_kernels_bitcode STATIC ${embedded_sources})
 # The table walks compiled into csgc for its JIT (compiler/jit/host_kernels.h)
 # by the same clang++ and flags as the bitcode: GCC's code for them ran 2-3
 # times slower. Not instrumented in sanitizer builds (like the bitcode).
-set(host_walks_obj ${CMAKE_CURRENT_BINARY_DIR}/host_walks.o)
-add_custom_command(OUTPUT ${host_walks_obj}
-  COMMAND ${CSGC_CLANGXX} -std=c++20 -O2 -g0 -fPIC -ffp-contract=off
-          -fno-math-errno -fno-exceptions -fno-rtti -fno-stack-protector
-          -I${PROJECT_SOURCE_DIR}
-          -MD -MF ${host_walks_obj}.d -c ${CMAKE_CURRENT_SOURCE_DIR}/kernels/host_walks.cpp -o ${host_walks_obj}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/host_walks.cpp ${kernel_headers}
-  DEPFILE ${host_walks_obj}.d
-  COMMENT "Compiling the table walks for the JIT's host (clang++)"
-  VERBATIM)
-add_library(csgc_kernels_host STATIC ${host_walks_obj})
+# csgc_host_object(OUT SOURCE FLAGS...): one such object.
+function(csgc_host_object out source)
+  string(REPLACE ";" " " flags "${ARGN}")
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CSGC_CLANGXX} -std=c++20 -O2 -g0 -fPIC -ffp-contract=off
+            -fno-math-errno -fno-exceptions -fno-rtti -fno-stack-protector -Wno-psabi ${ARGN}
+            -I${PROJECT_SOURCE_DIR}
+            -MD -MF ${out}.d -c ${source} -o ${out}
+    DEPENDS ${source} ${kernel_headers}
+    DEPFILE ${out}.d
+    COMMENT "Compiling ${source} for the JIT's host (clang++ ${flags})"
+    VERBATIM)
+endfunction()
+set(host_objs ${CMAKE_CURRENT_BINARY_DIR}/host_walks.o)
+csgc_host_object(${host_objs} ${CMAKE_CURRENT_SOURCE_DIR}/kernels/host_walks.cpp)
+# The packet walks of AVX2 and AVX-512 hosts, each built for its instruction
+# set (host_packets.cpp), in a kernel namespace of its own; hosts that are
+# not x86-64 get empty lists.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(host_isas avx2 avx512)
+else()
+  set(host_isas none)
+endif()
+foreach(isa ${host_isas})
+  if(isa STREQUAL avx2)
+    set(isa_flags -mavx2 -DCSGC_HOST_PACKETS=8)
+  elseif(isa STREQUAL avx512)
+    set(isa_flags -mavx512f -DCSGC_HOST_PACKETS=16)
+  else()
+    set(isa_flags -DCSGC_HOST_PACKETS=0)
+  endif()
+  set(obj ${CMAKE_CURRENT_BINARY_DIR}/host_packets_${isa}.o)
+  csgc_host_object(${obj} ${CMAKE_CURRENT_SOURCE_DIR}/kernels/host_packets.cpp ${isa_flags}
+                   -DCSGC_KERNELS_ISA=${isa})
+  list(APPEND host_objs ${obj})
+endforeach()
+add_library(csgc_kernels_host STATIC ${host_objs})
 set_target_properties(csgc_kernels_host PROPERTIES LINKER_LANGUAGE CXX)

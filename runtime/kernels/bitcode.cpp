@@ -110,22 +110,6 @@ int32_t crossingList(const Span<T> *s, int32_t n, T tmin, T extent, T *ts, int32
                            entering);                                                         \
   }
 
-// A packet of W lanes through a scene that is one table union
-// (table_packet.h): csgc_k_table_packet_<kind>_w<W>_<precision>.
-#define CSGC_TABLE_PACKET(T, S, W)                                                            \
-  extern "C" void csgc_k_table_packet_spheres_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
-                                                         T *t, int32_t *tag, int32_t *entering, \
-                                                         void *scratch) {                      \
-    tablePacketFirst<T, kTableSpheres, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
-                                          entering, scratch);                                 \
-  }                                                                                           \
-  extern "C" void csgc_k_table_packet_polys_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
-                                                       T *t, int32_t *tag, int32_t *entering, \
-                                                       void *scratch) {                        \
-    tablePacketFirst<T, kTablePolys, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
-                                        entering, scratch);                                   \
-  }
-
 // Unions emitted as tables (table_union.h, table_abi.h): `u` is a
 // TableUnion<T>; and the windowed first crossing of a scene with a table
 // below its root (`eval` is the scene's evaluation).

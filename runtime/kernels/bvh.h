@@ -6,6 +6,7 @@
 // so that rounding never puts a point of the box outside it.
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
 #include "runtime/kernels/kernels.h"
 
 #include <cmath>
@@ -21,7 +22,7 @@
 #include <immintrin.h>
 #endif
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 // false when the line o + t d misses [lo, hi]; else the line is in the box
 // only for t in [tNear, tFar] (the slabs of kernels::detail::slabs, with or

@@ -21,9 +21,11 @@
 //   part (ends that come from a subtracted child); tag -1 for an infinite end.
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
+
 #include <cstdint>
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 template <class T> struct Span {
   T t0, t1;            // t0 <= t1

@@ -6,11 +6,13 @@
 // without branching: the leaf then becomes empty by itself.
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 namespace detail {
 

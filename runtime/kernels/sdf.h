@@ -16,9 +16,11 @@
 //   divided by the largest stretch of leafFromWorld, which keeps a bound.
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
+
 #include <cmath>
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 namespace sdfdetail {
 template <class T> inline T maxOf(T a, T b) { return a > b ? a : b; }

@@ -15,6 +15,7 @@
 // square of the capacity: codegen uses them for small scenes only).
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
 #include "runtime/kernels/kernels.h"
 
 #include <cstdint>
@@ -34,7 +35,7 @@
 #define CSGC_UNROLL
 #endif
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 template <class T, int W> struct PacketSpans {
   typedef T V __attribute__((vector_size(W * sizeof(T))));

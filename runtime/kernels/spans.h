@@ -8,11 +8,13 @@
 // tolerance, whatever rounding did to the inputs.
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 namespace detail {
 

@@ -1,4 +1,5 @@
-// table_abi.h: the table-union walks (table_union.h) as C functions.
+// table_abi.h: the table-union walks (table_union.h, table_packet.h) as C
+// functions.
 //
 // The kernel bitcode (bitcode.cpp) defines them for generated code, which
 // calls them with a constant TableUnion<T> `u`; the JIT instead resolves
@@ -7,6 +8,7 @@
 #pragma once
 
 #include "runtime/csgc.h"
+#include "runtime/kernels/table_packet.h"
 #include "runtime/kernels/table_union.h"
 
 #include <cstddef>
@@ -61,7 +63,24 @@ CSGC_SAME_CROSSING(double, csgc_crossing_f64)
                                           static_cast<TableCrossing<T> *>(out), cap, scratch);       \
   }
 
-// The walks compiled into csgc (host_walks.cpp), by name, for the JIT.
+// A packet of W lanes through a scene that is one table union
+// (table_packet.h): csgc_k_table_packet_<kind>_w<W>_<precision>.
+#define CSGC_TABLE_PACKET(T, S, W)                                                            \
+  extern "C" void csgc_k_table_packet_spheres_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
+                                                         T *t, int32_t *tag, int32_t *entering, \
+                                                         void *scratch) {                      \
+    tablePacketFirst<T, kTableSpheres, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
+                                          entering, scratch);                                 \
+  }                                                                                           \
+  extern "C" void csgc_k_table_packet_polys_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
+                                                       T *t, int32_t *tag, int32_t *entering, \
+                                                       void *scratch) {                        \
+    tablePacketFirst<T, kTablePolys, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
+                                        entering, scratch);                                   \
+  }
+
+// The walks compiled into csgc (host_walks.cpp, and host_packets.cpp for
+// the packet widths of AVX2 and AVX-512 hosts), by name, for the JIT.
 extern "C" {
 struct csgc_host_walk {
   const char *name;
@@ -69,4 +88,8 @@ struct csgc_host_walk {
 };
 extern const csgc_host_walk csgc_host_walks[];
 extern const int csgc_host_walk_count;
+extern const csgc_host_walk csgc_host_packets_avx2[];
+extern const int csgc_host_packets_avx2_count;
+extern const csgc_host_walk csgc_host_packets_avx512[];
+extern const int csgc_host_packets_avx512_count;
 }

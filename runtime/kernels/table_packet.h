@@ -22,13 +22,14 @@
 // left to tableFirst(), in the caller's scratch (tableFirstScratchBytes()).
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
 #include "runtime/kernels/table_union.h"
 
 #include <cstdint>
 #include <cstring>
 #include <limits>
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 // W lines (LineBoxes, none general) side by side, and one box tested
 // against all of them: intervals() is LineBoxes::interval lane by lane (the

@@ -14,6 +14,7 @@
 // again only if the crossing moves past it.
 #pragma once
 
+#include "runtime/kernels/kernels_isa.h"
 #include "runtime/kernels/bvh.h"
 #include "runtime/kernels/kernels.h"
 
@@ -27,7 +28,7 @@
 // (GCC, which builds csgc's own copy, otherwise calls them: 3x slower).
 #define CSGC_INLINE __attribute__((always_inline))
 
-namespace csgc::kernels {
+namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 // One node of the union's wide BVH (ir::WideBvhNode): its children's boxes
 // side by side (rounded outward; empty past count) and the children, a node

@@ -62,6 +62,35 @@ template <> struct Api<float> {
   }
 };
 
+// Packets like a camera's or a light's: lines from near one point towards
+// near another, `lanes` of them per packet, a zero direction component in
+// one lane now and then; `inside` starts some packets within `spread` of
+// the middle, among the children.
+std::vector<TestRay> coherentPackets(int packets, int lanes, unsigned seed, double reach, double spread) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::vector<TestRay> rays;
+  for (int p = 0; p < packets; ++p) {
+    double o[3], aim[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = p % 3 == 0 ? spread * unit(rng) : reach * unit(rng);
+      aim[k] = spread * unit(rng) - o[k];
+    }
+    const double wobble = p % 2 ? 0.01 : 0.1;
+    for (int l = 0; l < lanes; ++l) {
+      TestRay r;
+      for (int k = 0; k < 3; ++k) {
+        r.o[k] = o[k] + 1e-3 * unit(rng);
+        r.d[k] = aim[k] + wobble * unit(rng);
+      }
+      if (l == p % lanes && p % 4 == 1)
+        r.d[p % 3] = 0;
+      rays.push_back(r);
+    }
+  }
+  return rays;
+}
+
 // Compares every scalar answer of two tables on the rays; `ulps` < 0 means
 // "within the engine tolerance" rather than a number of ulps. Returns how
 // many rays hit, so callers can check the rays were not all misses.
@@ -259,7 +288,11 @@ TEST_CASE("jit: tiered packets answer exactly as the optimized ones, and tier up
   const csgc_scene &a = full->table(), &b = tiered->table();
   const int V = a.packet_width_f32, W = a.packet_width_f64;
   REQUIRE(b.packet_width_f32 == V);
-  const std::vector<TestRay> rays = randomRays(32 * V, 29);
+  // (Random rays go lane by lane through a table at the root; coherent
+  // packets walk it for all lanes.)
+  std::vector<TestRay> rays = randomRays(16 * V, 29);
+  for (const TestRay &r : coherentPackets(16, V, 31, 4, 1))
+    rays.push_back(r);
   const size_t packets = rays.size() / V;
   std::vector<float> rf(6 * rays.size());
   std::vector<double> rd(6 * rays.size());
@@ -457,8 +490,8 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
             return true;
         return false;
       };
-      CHECK(defined("@_ZN4csgc7kernels14tableFirstLaneIfLi0"));
-      CHECK(defined("@_ZN4csgc7kernels14tableFirstLaneIdLi0"));
+      CHECK(defined("14tableFirstLaneIfLi0"));
+      CHECK(defined("14tableFirstLaneIdLi0"));
     }
     auto jit = jit::compileScene(scene, {}, &error);
     INFO(error);
@@ -748,39 +781,6 @@ TEST_CASE("jit: the scalar walk of a root BVH union, nearest box first, keeps th
     CHECK(j.phi_f32(j.self, of, df, 0) == Approx(2.5 - x0));
   }
 }
-
-namespace {
-
-// Packets like a camera's or a light's: lines from near one point towards
-// near another, `lanes` of them per packet, a zero direction component in
-// one lane now and then; `inside` starts some packets within `spread` of
-// the middle, among the children.
-std::vector<TestRay> coherentPackets(int packets, int lanes, unsigned seed, double reach, double spread) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> unit(-1, 1);
-  std::vector<TestRay> rays;
-  for (int p = 0; p < packets; ++p) {
-    double o[3], aim[3];
-    for (int k = 0; k < 3; ++k) {
-      o[k] = p % 3 == 0 ? spread * unit(rng) : reach * unit(rng);
-      aim[k] = spread * unit(rng) - o[k];
-    }
-    const double wobble = p % 2 ? 0.01 : 0.1;
-    for (int l = 0; l < lanes; ++l) {
-      TestRay r;
-      for (int k = 0; k < 3; ++k) {
-        r.o[k] = o[k] + 1e-3 * unit(rng);
-        r.d[k] = aim[k] + wobble * unit(rng);
-      }
-      if (l == p % lanes && p % 4 == 1)
-        r.d[p % 3] = 0;
-      rays.push_back(r);
-    }
-  }
-  return rays;
-}
-
-} // namespace
 
 TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, with each lane's scalar answer",
           "[jit]") {
