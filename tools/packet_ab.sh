@@ -18,6 +18,7 @@ trap 'rm -rf "$work"' EXIT
 "$a" compile "$scene" -o "$work/a.o" --prefix a --precision $precision --cpu native
 "$b" compile "$scene" -o "$work/b.o" --header "$work/b.h" --prefix b --precision $precision --cpu native
 extent=$(sed -n 's/^#define B_EXTENT //p' "$work/b.h")
+width=$(sed -n 's/^#define B_PACKET_WIDTH_F32 //p' "$work/b.h")
 echo "double EXTENT = $extent;" > "$work/extent.c"
-cc -O2 "$here/bench/ab/$driver.c" "$work/extent.c" "$work/a.o" "$work/b.o" -o "$work/ab" -lm
+cc -O2 -DW="$width" "$here/bench/ab/$driver.c" "$work/extent.c" "$work/a.o" "$work/b.o" -o "$work/ab" -lm
 echo "$(basename "$scene" .csg): $("$work/ab" "$fov")"

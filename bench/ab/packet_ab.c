@@ -4,9 +4,10 @@
 // little; here the objects of both (`csgc compile --prefix a` and `b`) run
 // interleaved on the same rays, best of 7 each: phi_packet_f32 and
 // hit_packet_f32 over a camera's rays (512 x 512 from twice the extent away
-// on a diagonal, 16 neighbouring pixels of a row per packet; argv[1] the
+// on a diagonal, W neighbouring pixels of a row per packet; argv[1] the
 // tangent of the half field of view, default 0.5) and over random rays from
-// a sphere of twice the extent towards the middle.
+// a sphere of twice the extent towards the middle. W: the objects' packet
+// width (-DW=, from the header; the objects are compiled for this host).
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,16 +18,19 @@ void b_phi_packet_f32(const float *rays, float tmin, float *t_out);
 void a_hit_packet_f32(const float *rays, float tmin, float *out, int32_t *leaf);
 void b_hit_packet_f32(const float *rays, float tmin, float *out, int32_t *leaf);
 extern double EXTENT; // the scene's extent (from its header)
+#ifndef W
+#define W 16
+#endif
 #define SIDE 512
 #define N (SIDE*SIDE)
-static float cam[N/16][96], rnd[N/16][96];
+static float cam[N/W][6*W], rnd[N/W][6*W];
 static double now() { struct timespec a; clock_gettime(CLOCK_MONOTONIC, &a); return a.tv_sec + 1e-9 * a.tv_nsec; }
 typedef void (*Phi)(const float *, float, float *);
 typedef void (*Hit)(const float *, float, float *, int32_t *);
-static double runPhi(Phi f, float (*rays)[96]) { float out[16]; double s = 0, t0 = now();
-  for (int p = 0; p < N/16; ++p) { f(rays[p], 0, out); s += out[5]; } double dt = now() - t0; if (s == 42.42) puts("!"); return N / dt / 1e6; }
-static double runHit(Hit f, float (*rays)[96]) { float out[64]; int32_t leaf[16]; double s = 0, t0 = now();
-  for (int p = 0; p < N/16; ++p) { f(rays[p], 0, out, leaf); s += out[5]; } double dt = now() - t0; if (s == 42.42) puts("!"); return N / dt / 1e6; }
+static double runPhi(Phi f, float (*rays)[6*W]) { float out[W]; double s = 0, t0 = now();
+  for (int p = 0; p < N/W; ++p) { f(rays[p], 0, out); s += out[W/2]; } double dt = now() - t0; if (s == 42.42) puts("!"); return N / dt / 1e6; }
+static double runHit(Hit f, float (*rays)[6*W]) { float out[4*W]; int32_t leaf[W]; double s = 0, t0 = now();
+  for (int p = 0; p < N/W; ++p) { f(rays[p], 0, out, leaf); s += out[W/2]; } double dt = now() - t0; if (s == 42.42) puts("!"); return N / dt / 1e6; }
 int main(int argc, char **argv) {
   double r = 2 * (EXTENT > 1 ? EXTENT : 1);
   double eye[3] = {0.6 * r, -0.7 * r, 0.4 * r}, w[3], len = sqrt(eye[0]*eye[0]+eye[1]*eye[1]+eye[2]*eye[2]);
@@ -38,10 +42,10 @@ int main(int argc, char **argv) {
   for (int i = 0; i < N; ++i) {
     double x = ((i % SIDE + 0.5) / SIDE * 2 - 1) * fov, y = ((i / SIDE + 0.5) / SIDE * 2 - 1) * fov, d[3], dl = 0;
     for (int k = 0; k < 3; ++k) { d[k] = w[k] + x * u[k] + y * v[k]; dl += d[k]*d[k]; }
-    for (int k = 0; k < 3; ++k) { cam[i/16][k*16 + i%16] = eye[k]; cam[i/16][(3+k)*16 + i%16] = d[k] / sqrt(dl); }
+    for (int k = 0; k < 3; ++k) { cam[i/W][k*W + i%W] = eye[k]; cam[i/W][(3+k)*W + i%W] = d[k] / sqrt(dl); }
     double o[3], ol = 0; for (int k = 0; k < 3; ++k) { o[k] = rand() / (double)RAND_MAX - .5; ol += o[k]*o[k]; }
     double e[3], el = 0; for (int k = 0; k < 3; ++k) { o[k] *= r / sqrt(ol); e[k] = -o[k] / r + 0.2 * (rand() / (double)RAND_MAX - .5) * 3.4; el += e[k]*e[k]; }
-    for (int k = 0; k < 3; ++k) { rnd[i/16][k*16 + i%16] = o[k]; rnd[i/16][(3+k)*16 + i%16] = e[k] / sqrt(el); }
+    for (int k = 0; k < 3; ++k) { rnd[i/W][k*W + i%W] = o[k]; rnd[i/W][(3+k)*W + i%W] = e[k] / sqrt(el); }
   }
   double best[8] = {0};
   for (int rep = 0; rep < 7; ++rep) {

@@ -276,7 +276,6 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
   }
   const T wlo = tmin - 2 * tolerance(tmin, extent);
-  lines.bound(u.box, packet);
 
   // Each lane's merged spans (ping-pong) and its crossing so far.
   Span<T> spans[W][2][kPacketSpans];
@@ -325,6 +324,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
       stack[top].node = 0;
       stack[top].lanes = met;
       stack[top++].tNear = tn;
+      lines.bound(u.box, packet); // (not for packets that miss the scene)
     }
   }
   for (;;) {
