@@ -5,12 +5,14 @@
 // interleaved on the same rays, best of 7 each: phi_packet_f32 and
 // hit_packet_f32 over a camera's rays (512 x 512 from twice the extent away
 // on a diagonal, W neighbouring pixels of a row per packet; argv[1] the
-// tangent of the half field of view, default 0.5) and over random rays from
-// a sphere of twice the extent towards the middle. W: the objects' packet
+// tangent of the half field of view, default 0.5; argv[2] "scale": the
+// scale benchmark's camera instead, from (0, 0, 5) along -z) and over random
+// rays from a sphere of twice the extent towards the middle. W: the objects' packet
 // width (-DW=, from the header; the objects are compiled for this host).
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 #include <stdint.h>
 void a_phi_packet_f32(const float *rays, float tmin, float *t_out);
@@ -38,6 +40,10 @@ int main(int argc, char **argv) {
   double u[3] = {-w[1], w[0], 0}, ul = sqrt(u[0]*u[0]+u[1]*u[1]); for (int k = 0; k < 3; ++k) u[k] /= ul;
   double v[3] = {w[1]*u[2]-w[2]*u[1], w[2]*u[0]-w[0]*u[2], w[0]*u[1]-w[1]*u[0]};
   double fov = argc > 1 ? atof(argv[1]) : 0.5;
+  if (argc > 2 && !strcmp(argv[2], "scale")) { // the scale benchmark's camera: from (0, 0, 5) along -z
+    const double e[3] = {0, 0, 5}, f[3] = {0, 0, -1}, x[3] = {1, 0, 0}, y[3] = {0, 1, 0};
+    for (int k = 0; k < 3; ++k) eye[k] = e[k], w[k] = f[k], u[k] = x[k], v[k] = y[k];
+  }
   srand(3);
   for (int i = 0; i < N; ++i) {
     double x = ((i % SIDE + 0.5) / SIDE * 2 - 1) * fov, y = ((i / SIDE + 0.5) / SIDE * 2 - 1) * fov, d[3], dl = 0;
