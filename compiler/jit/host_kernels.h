@@ -6,9 +6,10 @@
 // resolves them to the functions compiled into csgc (runtime/kernels/
 // host_walks.cpp; the packet widths of AVX2 and AVX-512 hosts in
 // host_packets.cpp, each built for its instruction set), instead of
-// compiling them again for every scene, at -O0. Optimized modules and object files compile
-// their own copy from the kernel bitcode: specialized to the scene's tables
-// and the target CPU, it runs 1.3-1.5x faster. No LLVM header here.
+// compiling them again for every scene, at -O0. Optimized modules and
+// object files compile their own copy from the kernel bitcode: specialized
+// to the scene's tables and the target CPU, it runs 1.3-1.5x faster. No
+// LLVM header here.
 #pragma once
 
 #include <string_view>

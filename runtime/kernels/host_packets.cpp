@@ -14,7 +14,6 @@
 
 using namespace csgc::kernels;
 
-#define CSGC_HOST_WALK(name) {#name, reinterpret_cast<void *>(&name)}
 // The walks of W64 doubles and W32 floats, and their list.
 #define CSGC_HOST_PACKET_WALKS(list, W64, W32)                                                        \
   CSGC_TABLE_PACKET(double, f64, W64)                                                                 \

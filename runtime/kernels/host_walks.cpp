@@ -17,7 +17,6 @@ CSGC_TABLE_PACKET(double, f64, 2)
 CSGC_TABLE_PACKET(float, f32, 4)
 
 extern "C" {
-#define CSGC_HOST_WALK(name) {#name, reinterpret_cast<void *>(&name)}
 extern const csgc_host_walk csgc_host_walks[] = {
     CSGC_HOST_WALK(csgc_k_table_spheres_f64),       CSGC_HOST_WALK(csgc_k_table_polys_f64),
     CSGC_HOST_WALK(csgc_k_table_first_spheres_f64), CSGC_HOST_WALK(csgc_k_table_first_polys_f64),
@@ -28,6 +27,5 @@ extern const csgc_host_walk csgc_host_walks[] = {
     CSGC_HOST_WALK(csgc_k_table_packet_spheres_w2_f64), CSGC_HOST_WALK(csgc_k_table_packet_polys_w2_f64),
     CSGC_HOST_WALK(csgc_k_table_packet_spheres_w4_f32), CSGC_HOST_WALK(csgc_k_table_packet_polys_w4_f32),
 };
-#undef CSGC_HOST_WALK
 extern const int csgc_host_walk_count = sizeof csgc_host_walks / sizeof csgc_host_walks[0];
 }

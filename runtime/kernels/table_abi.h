@@ -86,6 +86,7 @@ struct csgc_host_walk {
   const char *name;
   void *address;
 };
+#define CSGC_HOST_WALK(name) {#name, reinterpret_cast<void *>(&name)} // a list's entry
 extern const csgc_host_walk csgc_host_walks[];
 extern const int csgc_host_walk_count;
 extern const csgc_host_walk csgc_host_packets_avx2[];
