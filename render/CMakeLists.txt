@@ -1,5 +1,6 @@
 csgc_stage(csgc_render . TBB::tbb fmt::fmt CLI11::CLI11)
 target_link_libraries(csgc_render PUBLIC ${CMAKE_DL_LIBS})
+csgc_cli_sources(cli.cpp) # the render options
 
 # OpenImageIO in a module of its own, loaded when an image is first checked
 # or written (image_writer.h): beside the executables, where the loader looks.

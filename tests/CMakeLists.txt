@@ -17,6 +17,10 @@ foreach(src ${unit_sources})
     add_test(NAME unit/${stem} COMMAND csgc_tests --filenames-as-tags "${filter}")
   endif()
 endforeach()
+# The two longest (minutes of LLVM -O3 compiles) start first, so that on a
+# fresh build (no ctest cost data yet) the short ones fill the other core
+# instead of waiting behind them at the end.
+set_tests_properties(unit/engine_props unit/jit_compare PROPERTIES COST 1000)
 
 # Language tests: every tests/lang/**/*.csg, checked by tests/lang/run.py.
 file(GLOB_RECURSE lang_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lang/*.csg)

@@ -9,8 +9,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${CSGC_ASAN_BUILD:-build-asan}"
 
+# -O1 -g1 (line tables: the reports' stack traces keep file and line) instead
+# of RelWithDebInfo's -O2 -g: the instrumented build compiles in about half
+# the time, the point of a build that only runs the tests.
 if [ ! -f "$build/build.ninja" ]; then
-  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSGC_SANITIZE=ON >&2
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSGC_SANITIZE=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >&2
 fi
 # OpenSCAD's exports (minutes of CGAL rendering, none of it csgc's code) are
 # cached per build folder and redone only when older than their .scad: start

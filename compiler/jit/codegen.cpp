@@ -2486,10 +2486,10 @@ Expected<std::unique_ptr<Module>> buildSceneModule(LLVMContext &context, const i
       continue;
     PrecisionCodegen gen(*m, scene, opt, f32);
     if (Error e = gen.emit())
-      return std::move(e);
+      return e;
   }
   if (Error e = materializeReached(*m))
-    return std::move(e);
+    return e;
   std::string problems;
   raw_string_ostream os(problems);
   if (verifyModule(*m, &os))

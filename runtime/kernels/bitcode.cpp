@@ -8,8 +8,8 @@
 //
 // Plain scalar arguments and int32_t results (no bool, no references) keep
 // the generated calls trivial to emit; spans travel as untyped pointers to
-// Span<T> arrays that the generated code allocates on its stack.
-#define CSGC_KERNELS_PORTABLE 1 // no x86 intrinsics: the bitcode serves any target
+// Span<T> arrays that the generated code allocates on its stack. The kernels
+// use no intrinsics of any instruction set: the bitcode serves any target.
 #include "runtime/kernels/kernels.h"
 #include "runtime/kernels/table_abi.h"
 #include "runtime/kernels/table_packet.h"

@@ -15,13 +15,6 @@
 #include <limits>
 #include <type_traits>
 
-// The JIT's kernel bitcode defines CSGC_KERNELS_PORTABLE: no x86 intrinsics
-// in it, so that it compiles for any target.
-#if defined(CSGC_KERNELS_SSE) && !defined(CSGC_KERNELS_PORTABLE)
-#define CSGC_KERNELS_SSE 1
-#include <immintrin.h>
-#endif
-
 namespace csgc::kernels::inline CSGC_KERNELS_ISA {
 
 // false when the line o + t d misses [lo, hi]; else the line is in the box
@@ -65,13 +58,6 @@ template <class T> struct LineBoxes {
   // widen(): every box is taken as [lo - pad, hi + pad] per axis.
   bool padded = false;
   T pad[3] = {0, 0, 0};
-#if defined(CSGC_KERNELS_SSE)
-  // float on x86-64: the three axes in one SSE register (lane 3 unused).
-  static constexpr bool kSse = std::is_same_v<T, float>;
-  __m128 o4, inv4, pad4;
-#else
-  static constexpr bool kSse = false;
-#endif
 
   LineBoxes() = default; // to be assigned
   LineBoxes(const T o_[3], const T d_[3], const T inv_[3]) : o(o_), d(d_), inv(inv_) {
@@ -82,13 +68,6 @@ template <class T> struct LineBoxes {
       nearPlane[k] = pos ? k : 3 + k;
       farPlane[k] = pos ? 3 + k : k;
     }
-#if defined(CSGC_KERNELS_SSE)
-    if constexpr (kSse) {
-      o4 = _mm_set_ps(0.0f, o[2], o[1], o[0]);
-      inv4 = _mm_set_ps(1.0f, inv[2], inv[1], inv[0]);
-      pad4 = _mm_setzero_ps();
-    }
-#endif
   }
 
   // Boxes widened by p[k] on both sides of axis k from now on (a BVH in a
@@ -97,10 +76,6 @@ template <class T> struct LineBoxes {
     padded = true;
     for (int k = 0; k < 3; ++k)
       pad[k] = p[k];
-#if defined(CSGC_KERNELS_SSE)
-    if constexpr (kSse)
-      pad4 = _mm_set_ps(0.0f, pad[2], pad[1], pad[0]);
-#endif
   }
 
   // detail::slabs for this line (not general). The ends per axis are the
@@ -108,26 +83,6 @@ template <class T> struct LineBoxes {
   // either sign, min and max of the two pick the near and the far one (equal
   // values; only the sign of a zero end may differ, which no comparison sees).
   [[gnu::always_inline]] void slabs(const T bounds[6], T &tNear, T &tFar) const {
-#if defined(CSGC_KERNELS_SSE)
-    if constexpr (kSse) {
-      __m128 lo = _mm_loadu_ps(bounds); // lo0 lo1 lo2 (hi0)
-      const __m128 upper = _mm_loadu_ps(bounds + 2); // (lo2) hi0 hi1 hi2
-      __m128 hi = _mm_shuffle_ps(upper, upper, _MM_SHUFFLE(3, 3, 2, 1));
-      if (padded) {
-        lo = _mm_sub_ps(lo, pad4);
-        hi = _mm_add_ps(hi, pad4);
-      }
-      const __m128 t0 = _mm_mul_ps(_mm_sub_ps(lo, o4), inv4), t1 = _mm_mul_ps(_mm_sub_ps(hi, o4), inv4);
-      const __m128 nearEnd = _mm_min_ps(t0, t1), farEnd = _mm_max_ps(t0, t1);
-      __m128 n = _mm_max_ss(nearEnd, _mm_shuffle_ps(nearEnd, nearEnd, 1));
-      n = _mm_max_ss(n, _mm_shuffle_ps(nearEnd, nearEnd, 2));
-      __m128 f = _mm_min_ss(farEnd, _mm_shuffle_ps(farEnd, farEnd, 1));
-      f = _mm_min_ss(f, _mm_shuffle_ps(farEnd, farEnd, 2));
-      tNear = _mm_cvtss_f32(n);
-      tFar = _mm_cvtss_f32(f);
-      return;
-    }
-#endif
     const T inf = std::numeric_limits<T>::infinity();
     tNear = -inf;
     tFar = inf;
