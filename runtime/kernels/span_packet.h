@@ -85,7 +85,7 @@ template <class T, int W> struct PacketSpans {
   // tolerance(t, extent), lane by lane.
   [[gnu::always_inline]] static V tolerance(V t, T extent) {
     const T scale = T(kToleranceUlps) * std::numeric_limits<T>::epsilon();
-    return scale * maxOf(absOf(t), V{} + extent);
+    return scale * maxOf(absOf(t), extent - V{});
   }
   // detail::spanShort.
   [[gnu::always_inline]] static I spanShort(V t0, V t1, T extent) {
@@ -283,8 +283,8 @@ CSGC_UNROLL
       const I enters = live & I(t0 >= limit) & I(t0 > -inf);
       const I exits = live & ~enters & I(t1 >= limit) & I(t1 < inf);
       const I ends = live & ~enters & ~exits & I(t1 >= limit); // an end at +inf: nothing further
-      t = enters ? (t0 > tmin ? t0 : V{} + tmin) : t;
-      t = exits ? (t1 > tmin ? t1 : V{} + tmin) : t;
+      t = enters ? (t0 > tmin ? t0 : tmin - V{}) : t; // (tmin itself, as firstCrossing: -0 too)
+      t = exits ? (t1 > tmin ? t1 : tmin - V{}) : t;
       tag = enters ? loadI(s.tag0 + p * W) : tag;
       tag = exits ? loadI(s.tag1 + p * W) : tag;
       entering = enters ? splatI(1) : entering;

@@ -94,7 +94,10 @@ template <class T, int W> struct PacketLines {
     const T slack = 2 * (3 * u / (1 - 3 * u));
     V tn = V{} - inf, tf = V{} + inf;
     for (int k = 0; k < 3; ++k) {
-      const V l = V{} + lo[k], h = V{} + hi[k];
+      // (s - V{} splats s: x - +0 is x for every x, so the compilers drop
+      // the subtraction; V{} + s costs an addition per end and box, and turns
+      // a -0 bound into +0.)
+      const V l = lo[k] - V{}, h = hi[k] - V{};
       V nearSide = pos[k] != 0 ? l : h, farSide = pos[k] != 0 ? h : l;
       if (padded) {
         const V padNear = pos[k] != 0 ? -pad[k] : pad[k];
@@ -299,7 +302,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
       return 0u;
     const V ab = best > -best ? best : -best, at = tNear > -tNear ? tNear : -tNear;
     const V big = ab > at ? ab : at;
-    const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (big > extent ? big : V{} + extent);
+    const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (big > extent ? big : extent - V{});
     return lanes & found & Lines::bits((tNear > best) & (tNear - best > 2 * tol));
   };
   // tableWalk's visitItem() for lane l, once its span s is known.

@@ -110,8 +110,10 @@ template <class T, int W> void checkLanes(int capA, int capB, int &checked, int 
         P::intersect(a.list, a.n, b.list, b.n, out.list, out.n, make.extent);
       else
         P::subtract(a.list, a.n, b.list, b.n, out.list, out.n, make.extent);
-      const T tmins[] = {-inf, make.end(), make.end(), T(0)};
-      const T tmin = tmins[round % 4];
+      // (-0: the crossing at a span that starts before it is tmin itself,
+      // sign and all.)
+      const T tmins[] = {-inf, make.end(), make.end(), T(0), -T(0)};
+      const T tmin = tmins[round % 5];
       T t[W];
       int32_t tag[W], entering[W];
       P::first(out.list, out.n, tmin, make.extent, t, tag, entering);
