@@ -13,6 +13,11 @@
 
 using namespace csgc::kernels;
 
+// The kernels' vectors of 16 floats and 8 doubles pass by value between the
+// inlined helpers of this file only: GCC's note that their ABI differs with
+// AVX-512 enabled concerns calls between files built with and without it.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace {
 
 template <class T> bool sameBits(T a, T b) { return std::memcmp(&a, &b, sizeof a) == 0; }
