@@ -45,9 +45,9 @@ endfunction()
 # csgc_cli_sources(FILES...): sources that only declare and parse command-line
 # options (CLI11, header-only) compile at -O1: -O3 of CLI11's inline code cost
 # 10 of the 23 s a 19-line command took, in every file that includes it, and
-# option parsing gains nothing from it.
+# option parsing gains nothing from it. (Debug builds keep their -O0.)
 function(csgc_cli_sources)
-  set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS -O1)
+  set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O1>")
 endfunction()
 
 add_subdirectory(runtime)   # C ABI header, shared kernels, their bitcode
