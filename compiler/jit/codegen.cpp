@@ -13,6 +13,7 @@
 #include "runtime/kernels/kernels.h"
 
 #include <llvm/Bitcode/BitcodeReader.h>
+#include <llvm/IR/CFG.h>
 #include <llvm/IR/Constants.h>
 #include <llvm/IR/IRBuilder.h>
 #include <llvm/IR/InlineAsm.h>
@@ -1233,13 +1234,36 @@ private:
     latch->setMetadata(LLVMContext::MD_loop, self);
   }
 
-  // Asks the vectorizer for `lanes` lanes on the loop of this latch.
+  // Asks the vectorizer for `lanes` lanes on the loop of this latch (a
+  // forLanes loop: lane i reads and writes only its own elements, at
+  // indices that vary with i, and the rest of its memory is scratch of
+  // fixed indices that SROA makes registers). Those accesses are marked
+  // parallel (llvm.loop.parallel_accesses): without that, where the
+  // vectorizer cannot prove that the line it reads and the arrays it writes
+  // are apart, it emits a run-time overlap test and a scalar copy of the
+  // loop (every leaf's code twice in a packet walk).
   void vectorizeLoop(BranchInst *latch, int lanes) {
+    MDNode *group = MDNode::getDistinct(C, {});
+    std::vector<BasicBlock *> work{latch->getSuccessor(0)};
+    std::unordered_set<BasicBlock *> seen{latch->getSuccessor(0), latch->getSuccessor(1)};
+    while (!work.empty()) {
+      BasicBlock *bb = work.back();
+      work.pop_back();
+      for (Instruction &inst : *bb) {
+        auto *gep = dyn_cast_or_null<GetElementPtrInst>(getLoadStorePointerOperand(&inst));
+        if (gep && !gep->hasAllConstantIndices())
+          inst.setMetadata(LLVMContext::MD_access_group, group);
+      }
+      for (BasicBlock *next : successors(bb))
+        if (seen.insert(next).second)
+          work.push_back(next);
+    }
     MDNode *enable = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.enable"),
                                      ConstantAsMetadata::get(ConstantInt::getTrue(C))});
     MDNode *widthMd = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.width"),
                                       ConstantAsMetadata::get(ConstantInt::get(i32, lanes))});
-    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd});
+    MDNode *parallel = MDNode::get(C, {MDString::get(C, "llvm.loop.parallel_accesses"), group});
+    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd, parallel});
     self->replaceOperandWith(0, self);
     latch->setMetadata(LLVMContext::MD_loop, self);
   }

@@ -782,6 +782,43 @@ TEST_CASE("jit: the scalar walk of a root BVH union, nearest box first, keeps th
   }
 }
 
+TEST_CASE("jit: a root hierarchy's packet walk computes its leaves for all lanes in vectors only", "[jit]") {
+  // The walk's leaf items (24 boxes and balls along a line, as OpenSCAD's
+  // Functions example has 82) are loops over the lanes that the vectorizer
+  // turns into vector code. Unless told that the lanes' accesses are apart
+  // (vectorizeLoop's parallel accesses), it adds a run-time overlap test and
+  // a scalar copy of every such loop: twice the code to compile, and scalar
+  // square roots in the walk.
+  SceneBuilder b;
+  std::vector<int> kids;
+  for (int i = 0; i < 24; ++i) {
+    const ir::Vec3 c{-100 + 5.0 * i, -49 + 2.5 * i, 0};
+    kids.push_back(i % 2 ? b.sphere(c, 1) : b.box({c[0] - 1, c[1] - 1, -1}, {c[0] + 1, c[1] + 1, 1}));
+  }
+  b.unite(kids);
+  ir::Scene scene = b.finish(-1, "boxes and balls along a line");
+  ir::buildBvhs(scene);
+  std::string error;
+  const std::string ir = jit::emitLlvmIr(scene, jit::JitOptions{}, &error);
+  INFO(error);
+  std::istringstream lines(ir);
+  bool inWalk = false;
+  int walks = 0, vectorRoots = 0, scalarRoots = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("define ", 0) == 0) {
+      inWalk = line.find("_packet_walk_f32") != std::string::npos;
+      walks += inWalk;
+    }
+    if (!inWalk)
+      continue;
+    vectorRoots += line.find("@llvm.sqrt.v") != std::string::npos;
+    scalarRoots += line.find("@llvm.sqrt.f32(") != std::string::npos;
+  }
+  REQUIRE(walks == 1);
+  CHECK(vectorRoots == 12);
+  CHECK(scalarRoots == 0);
+}
+
 TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, with each lane's scalar answer",
           "[jit]") {
   // Root unions the scalar code walks (bvhWalk) and the packets now walk
