@@ -3,7 +3,7 @@
 // third from minute to minute, two binaries compared in separate runs say
 // little; here the objects of both (`csgc compile --prefix a` and `b`) run
 // interleaved on the same rays, best of 7 each: phi_packet_f32 and
-// hit_packet_f32 over a camera's rays (512 x 512 from twice the extent away
+// hit_packet_f32 (-DF64: _f64) over a camera's rays (512 x 512 from twice the extent away
 // on a diagonal, W neighbouring pixels of a row per packet; argv[1] the
 // tangent of the half field of view, default 0.5; argv[2] "scale": the
 // scale benchmark's camera instead, from (0, 0, 5) along -z) and over random
@@ -15,23 +15,37 @@
 #include <string.h>
 #include <time.h>
 #include <stdint.h>
-void a_phi_packet_f32(const float *rays, float tmin, float *t_out);
-void b_phi_packet_f32(const float *rays, float tmin, float *t_out);
-void a_hit_packet_f32(const float *rays, float tmin, float *out, int32_t *leaf);
-void b_hit_packet_f32(const float *rays, float tmin, float *out, int32_t *leaf);
+// -DF64: the f64 entry points instead (W then the f64 packet width).
+#ifdef F64
+typedef double real;
+#define a_phi_packet a_phi_packet_f64
+#define b_phi_packet b_phi_packet_f64
+#define a_hit_packet a_hit_packet_f64
+#define b_hit_packet b_hit_packet_f64
+#else
+typedef float real;
+#define a_phi_packet a_phi_packet_f32
+#define b_phi_packet b_phi_packet_f32
+#define a_hit_packet a_hit_packet_f32
+#define b_hit_packet b_hit_packet_f32
+#endif
+void a_phi_packet(const real *rays, real tmin, real *t_out);
+void b_phi_packet(const real *rays, real tmin, real *t_out);
+void a_hit_packet(const real *rays, real tmin, real *out, int32_t *leaf);
+void b_hit_packet(const real *rays, real tmin, real *out, int32_t *leaf);
 extern double EXTENT; // the scene's extent (from its header)
 #ifndef W
 #define W 16
 #endif
 #define SIDE 512
 #define N (SIDE*SIDE)
-static float cam[N/W][6*W], rnd[N/W][6*W];
+static real cam[N/W][6*W], rnd[N/W][6*W];
 static double now() { struct timespec a; clock_gettime(CLOCK_MONOTONIC, &a); return a.tv_sec + 1e-9 * a.tv_nsec; }
-typedef void (*Phi)(const float *, float, float *);
-typedef void (*Hit)(const float *, float, float *, int32_t *);
-static double runPhi(Phi f, float (*rays)[6*W]) { float out[W]; double s = 0, t0 = now();
+typedef void (*Phi)(const real *, real, real *);
+typedef void (*Hit)(const real *, real, real *, int32_t *);
+static double runPhi(Phi f, real (*rays)[6*W]) { real out[W]; double s = 0, t0 = now();
   for (int p = 0; p < N/W; ++p) { f(rays[p], 0, out); s += out[W/2]; } double dt = now() - t0; if (s == 42.42) puts("!"); return N / dt / 1e6; }
-static double runHit(Hit f, float (*rays)[6*W]) { float out[4*W]; int32_t leaf[W]; double s = 0, t0 = now();
+static double runHit(Hit f, real (*rays)[6*W]) { real out[4*W]; int32_t leaf[W]; double s = 0, t0 = now();
   for (int p = 0; p < N/W; ++p) { f(rays[p], 0, out, leaf); s += out[W/2]; } double dt = now() - t0; if (s == 42.42) puts("!"); return N / dt / 1e6; }
 int main(int argc, char **argv) {
   double r = 2 * (EXTENT > 1 ? EXTENT : 1);
@@ -55,8 +69,8 @@ int main(int argc, char **argv) {
   }
   double best[8] = {0};
   for (int rep = 0; rep < 7; ++rep) {
-    double x[8] = {runPhi(a_phi_packet_f32, cam), runPhi(b_phi_packet_f32, cam), runHit(a_hit_packet_f32, cam), runHit(b_hit_packet_f32, cam),
-                   runPhi(a_phi_packet_f32, rnd), runPhi(b_phi_packet_f32, rnd), runHit(a_hit_packet_f32, rnd), runHit(b_hit_packet_f32, rnd)};
+    double x[8] = {runPhi(a_phi_packet, cam), runPhi(b_phi_packet, cam), runHit(a_hit_packet, cam), runHit(b_hit_packet, cam),
+                   runPhi(a_phi_packet, rnd), runPhi(b_phi_packet, rnd), runHit(a_hit_packet, rnd), runHit(b_hit_packet, rnd)};
     for (int k = 0; k < 8; ++k) if (x[k] > best[k]) best[k] = x[k];
   }
   printf("camera phi A %.1f B %.1f (%.2f)  hit A %.1f B %.1f (%.2f) | random phi A %.1f B %.1f (%.2f) hit A %.1f B %.1f (%.2f)\n",

@@ -1263,7 +1263,11 @@ private:
     MDNode *widthMd = MDNode::get(C, {MDString::get(C, "llvm.loop.vectorize.width"),
                                       ConstantAsMetadata::get(ConstantInt::get(i32, lanes))});
     MDNode *parallel = MDNode::get(C, {MDString::get(C, "llvm.loop.parallel_accesses"), group});
-    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd, parallel});
+    // (Not unrolled first: the full unroll runs before the vectorizer and
+    // takes loops of few lanes, 4 doubles, whose branchy leaves the SLP
+    // vectorizer then leaves scalar.)
+    MDNode *noUnroll = MDNode::get(C, {MDString::get(C, "llvm.loop.unroll.disable")});
+    MDNode *self = MDNode::getDistinct(C, {nullptr, enable, widthMd, parallel, noUnroll});
     self->replaceOperandWith(0, self);
     latch->setMetadata(LLVMContext::MD_loop, self);
   }

@@ -785,10 +785,12 @@ TEST_CASE("jit: the scalar walk of a root BVH union, nearest box first, keeps th
 TEST_CASE("jit: a root hierarchy's packet walk computes its leaves for all lanes in vectors only", "[jit]") {
   // The walk's leaf items (24 boxes and balls along a line, as OpenSCAD's
   // Functions example has 82) are loops over the lanes that the vectorizer
-  // turns into vector code. Unless told that the lanes' accesses are apart
-  // (vectorizeLoop's parallel accesses), it adds a run-time overlap test and
-  // a scalar copy of every such loop: twice the code to compile, and scalar
-  // square roots in the walk.
+  // turns into vector code, in both precisions. Unless told that the lanes'
+  // accesses are apart (vectorizeLoop's parallel accesses), it adds a
+  // run-time overlap test and a scalar copy of every such loop; unless told
+  // not to unroll them, a loop of 4 lanes (doubles on AVX2) is unrolled
+  // before it is vectorized, and its leaves stay scalar code four times.
+  // Either shows as scalar square roots in the walk.
   SceneBuilder b;
   std::vector<int> kids;
   for (int i = 0; i < 24; ++i) {
@@ -801,22 +803,25 @@ TEST_CASE("jit: a root hierarchy's packet walk computes its leaves for all lanes
   std::string error;
   const std::string ir = jit::emitLlvmIr(scene, jit::JitOptions{}, &error);
   INFO(error);
-  std::istringstream lines(ir);
-  bool inWalk = false;
-  int walks = 0, vectorRoots = 0, scalarRoots = 0;
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind("define ", 0) == 0) {
-      inWalk = line.find("_packet_walk_f32") != std::string::npos;
-      walks += inWalk;
+  for (const std::string precision : {"f32", "f64"}) {
+    INFO(precision);
+    std::istringstream lines(ir);
+    bool inWalk = false;
+    int walks = 0, vectorRoots = 0, scalarRoots = 0;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("define ", 0) == 0) {
+        inWalk = line.find("_packet_walk_" + precision + "(") != std::string::npos;
+        walks += inWalk;
+      }
+      if (!inWalk)
+        continue;
+      vectorRoots += line.find("@llvm.sqrt.v") != std::string::npos;
+      scalarRoots += line.find("@llvm.sqrt." + precision + "(") != std::string::npos;
     }
-    if (!inWalk)
-      continue;
-    vectorRoots += line.find("@llvm.sqrt.v") != std::string::npos;
-    scalarRoots += line.find("@llvm.sqrt.f32(") != std::string::npos;
+    REQUIRE(walks == 1);
+    CHECK(vectorRoots == 12);
+    CHECK(scalarRoots == 0);
   }
-  REQUIRE(walks == 1);
-  CHECK(vectorRoots == 12);
-  CHECK(scalarRoots == 0);
 }
 
 TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, with each lane's scalar answer",
