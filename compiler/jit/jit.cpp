@@ -255,12 +255,12 @@ private:
     const unsigned group = groupOf(e);
     if (!opt_.tiered || opt_.optLevel == 0) {
       if (Error err = build(group, f32, opt_.optLevel, "csgc_jit"))
-        return std::move(err);
+        return err;
       return slots_[f32][e].load(std::memory_order_acquire);
     }
     // Tier 0 now; tierUp() replaces it once it has answered kTierUpCalls calls.
     if (Error err = build(group, f32, 0, "csgc_jit_t0"))
-      return std::move(err);
+      return err;
     return slots_[f32][e].load(std::memory_order_acquire);
   }
 
@@ -478,7 +478,7 @@ Expected<std::unique_ptr<Backend>> compileSceneImpl(const ir::Scene &scene, cons
     return t.takeError();
   auto backend = std::make_unique<JitBackend>(scene, opt, *t);
   if (Error e = backend->start())
-    return std::move(e);
+    return e;
   return std::unique_ptr<Backend>(std::move(backend));
 }
 
@@ -509,7 +509,7 @@ Expected<Compiled> compileForTarget(const ir::Scene &scene, const JitOptions &op
   if (!m)
     return m.takeError();
   c.module = std::move(*m);
-  return std::move(c);
+  return c;
 }
 
 Error emitFile(Compiled &c, raw_pwrite_stream &os, CodeGenFileType type) {
