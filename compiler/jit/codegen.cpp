@@ -21,6 +21,7 @@
 #include <llvm/Support/MemoryBuffer.h>
 #include <llvm/Support/raw_ostream.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <cfloat>
@@ -1236,22 +1237,37 @@ private:
 
   // Asks the vectorizer for `lanes` lanes on the loop of this latch (a
   // forLanes loop: lane i reads and writes only its own elements, at
-  // indices that vary with i, and the rest of its memory is scratch of
-  // fixed indices that SROA makes registers). Those accesses are marked
-  // parallel (llvm.loop.parallel_accesses): without that, where the
-  // vectorizer cannot prove that the line it reads and the arrays it writes
-  // are apart, it emits a run-time overlap test and a scalar copy of the
-  // loop (every leaf's code twice in a packet walk).
+  // indices computed from i, and the rest of its memory is scratch of fixed
+  // indices that SROA makes registers). The accesses at indices computed
+  // from i are marked parallel (llvm.loop.parallel_accesses; any other
+  // stays the vectorizer's to check): without that, where it cannot prove
+  // that the line it reads and the arrays it writes are apart, it emits a
+  // run-time overlap test and a scalar copy of the loop (every leaf's code
+  // twice in a packet walk).
   void vectorizeLoop(BranchInst *latch, int lanes) {
+    BasicBlock *head = latch->getSuccessor(0);
+    Value *lane = &head->front(); // loop()'s counter
+    // (Indices are the lane plus or times constants: a few steps deep.)
+    std::function<bool(Value *, int)> fromLane = [&](Value *v, int depth) {
+      if (v == lane)
+        return true;
+      auto *inst = dyn_cast<Instruction>(v);
+      if (!inst || depth == 0 || isa<PHINode>(inst))
+        return false;
+      for (Value *op : inst->operands())
+        if (fromLane(op, depth - 1))
+          return true;
+      return false;
+    };
     MDNode *group = MDNode::getDistinct(C, {});
-    std::vector<BasicBlock *> work{latch->getSuccessor(0)};
-    std::unordered_set<BasicBlock *> seen{latch->getSuccessor(0), latch->getSuccessor(1)};
+    std::vector<BasicBlock *> work{head};
+    std::unordered_set<BasicBlock *> seen{head, latch->getSuccessor(1)};
     while (!work.empty()) {
       BasicBlock *bb = work.back();
       work.pop_back();
       for (Instruction &inst : *bb) {
         auto *gep = dyn_cast_or_null<GetElementPtrInst>(getLoadStorePointerOperand(&inst));
-        if (gep && !gep->hasAllConstantIndices())
+        if (gep && std::any_of(gep->idx_begin(), gep->idx_end(), [&](Value *i) { return fromLane(i, 4); }))
           inst.setMetadata(LLVMContext::MD_access_group, group);
       }
       for (BasicBlock *next : successors(bb))
