@@ -16,6 +16,7 @@ Command addCompile(CLI::App &app) {
   struct Args {
     std::string path, object, header, prefix = "scene", precision = "both", cpu = "native", target;
     bool fma = false;
+    int optLevel = 3;
     CheckOptions check;
   };
   auto a = std::make_shared<Args>();
@@ -28,6 +29,9 @@ Command addCompile(CLI::App &app) {
   cmd->add_option("--cpu", a->cpu, "native (default), generic, or an LLVM CPU name such as znver4");
   cmd->add_option("--target", a->target, "an LLVM target triple (default: the host's)");
   cmd->add_flag("--fma", a->fma, "allow FMA contraction");
+  cmd->add_option("-O,--opt-level", a->optLevel,
+                  "LLVM optimization level, 0..3 (default 3; lower levels compile faster, to slower code)")
+      ->check(CLI::Range(0, 3));
   addFacetsOption(*cmd, a->check);
   return [a] {
     auto c = compileFile(a->path, StopAfter::Lower, a->check);
@@ -55,6 +59,7 @@ Command addCompile(CLI::App &app) {
     opt.jit.cpu = a->cpu;
     opt.jit.triple = a->target;
     opt.jit.fma = a->fma;
+    opt.jit.optLevel = a->optLevel;
     // Both files appear together, whole, or not at all.
     PendingOutputs outputs;
     std::string finalObject = opt.objectPath, finalHeader = opt.headerPath;

@@ -45,9 +45,12 @@ TEST_CASE("jit: object file and header work from a C program", "[jit][object]") 
   // A mixed union; a union emitted as tables (at the root); tables below it;
   // small tables (scalar entries) beside unrolled packets.
   const size_t which = GENERATE(1, 5, 6, 7, 8);
-  INFO("scene " << which);
-  fs::path dir =
-      fs::temp_directory_path() / fmt::format("csgc_jit_object_{}_{}", static_cast<long>(getpid()), which);
+  // -O3 (the default) and -O0 (`csgc compile -O 0`): no fast-math at any
+  // level, so the same answers as the JIT's -O3 code, bit for bit.
+  const int level = GENERATE(3, 0);
+  INFO("scene " << which << ", -O" << level);
+  fs::path dir = fs::temp_directory_path() /
+                 fmt::format("csgc_jit_object_{}_{}_O{}", static_cast<long>(getpid()), which, level);
   fs::create_directories(dir);
   const ir::Scene scene = jitTestScenes()[which];
 
@@ -55,6 +58,7 @@ TEST_CASE("jit: object file and header work from a C program", "[jit][object]") 
   opt.objectPath = (dir / "demo.o").string();
   opt.headerPath = (dir / "demo.h").string();
   opt.prefix = "demo";
+  opt.jit.optLevel = level;
   std::string error;
   REQUIRE(jit::writeObject(scene, opt, &error));
   INFO(error);

@@ -251,3 +251,26 @@ TEST_CASE("robust: an interrupt while writing leaves neither a partial output no
     CHECK(filesIn(dir) == std::vector<std::string>{});
   }
 }
+
+TEST_CASE("robust: compile and dump take -O 0..3 and refuse other levels", "[robust][tool]") {
+  fs::path scene = writeFile("opt_cube.csg", "difference() { cube(2, center = true); sphere(1.2); }\n");
+  fs::path dir = scratch() / "opt-levels";
+  fs::create_directories(dir);
+  for (int level : {0, 3}) {
+    const fs::path object = dir / ("s" + std::to_string(level) + ".o");
+    ToolRun r = runTool("compile '" + scene.string() + "' -O " + std::to_string(level) + " -o '" + object.string() + "'");
+    INFO(r.err);
+    CHECK(r.status == 0);
+    CHECK(fs::file_size(object) > 0);
+    ToolRun ir = runTool("dump --llvm -O " + std::to_string(level) + " '" + scene.string() + "'");
+    CHECK(ir.status == 0);
+    CHECK(ir.out.find("define") != std::string::npos);
+  }
+  for (const char *bad : {"4", "-1", "fast"}) {
+    INFO("-O " << bad);
+    ToolRun r = runTool("compile '" + scene.string() + "' -O " + bad + " -o '" + (dir / "bad.o").string() + "'");
+    CHECK(r.status != 0);
+    CHECK(r.err.find("opt-level") != std::string::npos);
+    CHECK(!fs::exists(dir / "bad.o"));
+  }
+}
