@@ -14,9 +14,11 @@
 // compiler/jit/tables.h): its compile time (IR -> a callable phi f32) and
 // rate, and on how many rays its t is not the interpreter's bit for bit; or
 // jit=refused (the reason on stderr) when the JIT does not take the scene.
-// Then packets, as a renderer traces: the JIT's phi_packet f32 over runs of
-// W neighbouring pixels of a row (W its packet width), and with --embree
-// Embree's rtcIntersect16 over runs of 16, with the same checks.
+// Then packets, as csgc's renderer traces: the JIT's phi_packet f32 over
+// blocks of W pixels (W its packet width: 4 x 2 pixels for 8, 4 x 4 for 16),
+// and with --embree Embree's rtcIntersect16 over blocks of 4 x 4, with the
+// same checks; and both again over runs of W (16) pixels of a row (the
+// *_row_* figures).
 // Last, the malloc it ran on.
 #include "compiler/interp/interpreter.h"
 #ifdef CSGC_SCALE_JIT
@@ -77,6 +79,18 @@ struct Camera {
     d[0] = u / len, d[1] = v / len, d[2] = -1 / len;
   }
 };
+
+// The block of pixels a packet of W rays takes (render/camera.h,
+// tilePixelOrder: 4 x 4 for 16, 4 x 2 for 8, 2 x 2 for 4).
+struct Block {
+  int w, h;
+};
+Block blockOf(int W) {
+  Block b{1, 1};
+  while (2 * b.w * b.h <= W)
+    (b.w <= b.h ? b.w : b.h) *= 2;
+  return b;
+}
 
 // Runs body(row) over the rows on `threads` threads; returns the seconds.
 template <class F> double overRows(int rows, int threads, F body) {
@@ -175,31 +189,43 @@ int main(int argc, char **argv) {
         differ += !(tj[i] == ts[i]);
       std::printf(" jit_compile_s=%.4f jit_trace_s=%.4f jit_mrays_s=%.3f jit_differ=%zu", seconds(j0, j1), jitS,
                   rays / jitS / 1e6, differ);
-      // Packets: W neighbouring pixels of a row at a time (SoA rays).
+      // Packets: W pixels at a time (SoA rays), a block of bw x bh as the
+      // renderer takes them (render/camera.h, tilePixelOrder), and a run of
+      // W pixels of a row for comparison.
       const int W = tab.packet_width_f32;
-      if (W > 0 && size % W == 0) {
-        auto row = [&](int y) {
-          std::vector<float> soa(6 * static_cast<size_t>(W));
-          for (int x0 = 0; x0 < size; x0 += W) {
-            for (int l = 0; l < W; ++l) {
-              float o[3], d[3];
-              cam.ray(x0 + l, y, o, d);
-              for (int k = 0; k < 3; ++k) {
-                soa[k * W + l] = o[k];
-                soa[(3 + k) * W + l] = d[k];
+      const Block block = blockOf(W);
+      if (W > 0 && size % block.w == 0 && size % block.h == 0) {
+        auto trace = [&](Block b) {
+          auto band = [&](int by) { // rows [by * b.h, (by + 1) * b.h)
+            std::vector<float> soa(6 * static_cast<size_t>(W));
+            float t[64];
+            for (int x0 = 0; x0 < size; x0 += b.w) {
+              for (int l = 0; l < W; ++l) {
+                float o[3], d[3];
+                cam.ray(x0 + l % b.w, by * b.h + l / b.w, o, d);
+                for (int k = 0; k < 3; ++k) {
+                  soa[k * W + l] = o[k];
+                  soa[(3 + k) * W + l] = d[k];
+                }
               }
+              tab.phi_packet_f32(tab.self, soa.data(), 0.0f, t);
+              for (int l = 0; l < W; ++l)
+                tj[static_cast<size_t>(by * b.h + l / b.w) * size + x0 + l % b.w] = t[l];
             }
-            tab.phi_packet_f32(tab.self, soa.data(), 0.0f, &tj[static_cast<size_t>(y) * size + x0]);
-          }
+          };
+          band(0); // the packet entry points compile on their first call
+          std::fill(tj.begin(), tj.end(), 0.0f);
+          const double packetS = overRows(size / b.h, threads, band);
+          size_t packetDiffer = 0;
+          for (size_t i = 0; i < ts.size(); ++i)
+            packetDiffer += !(tj[i] == ts[i]);
+          return std::pair{rays / packetS / 1e6, packetDiffer};
         };
-        row(0); // the packet entry points compile on their first call
-        std::fill(tj.begin(), tj.end(), 0.0f);
-        double packetS = overRows(size, threads, row);
-        size_t packetDiffer = 0;
-        for (size_t i = 0; i < ts.size(); ++i)
-          packetDiffer += !(tj[i] == ts[i]);
-        std::printf(" jit_packet_width=%d jit_packet_mrays_s=%.3f jit_packet_differ=%zu", W, rays / packetS / 1e6,
-                    packetDiffer);
+        auto [rowRate, rowDiffer] = trace(Block{W, 1});
+        auto [rate, differ] = trace(block);
+        std::printf(" jit_packet_width=%d jit_packet_block=%dx%d jit_packet_mrays_s=%.3f jit_packet_differ=%zu"
+                    " jit_packet_row_mrays_s=%.3f jit_packet_row_differ=%zu",
+                    W, block.w, block.h, rate, differ, rowRate, rowDiffer);
       }
     }
   }
@@ -260,20 +286,21 @@ int main(int argc, char **argv) {
     const size_t disagree = disagreements();
     std::printf(" embree_build_s=%.4f embree_trace_s=%.4f embree_mrays_s=%.3f disagree=%zu", seconds(e0, e1),
                 embreeS, rays / embreeS / 1e6, disagree);
-    // Packets of 16 neighbouring pixels of a row (rtcIntersect16).
-    if (size % 16 == 0) {
+    // Packets of 16 pixels (rtcIntersect16): 4 x 4 blocks, as csgc's
+    // renderer would take them, and runs of 16 pixels of a row.
+    auto packets16 = [&](Block b) {
       std::fill(te.begin(), te.end(), 0.0f);
-      double packetS = overRows(size, threads, [&](int y) {
+      double packetS = overRows(size / b.h, threads, [&](int by) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         alignas(64) int valid[16];
         alignas(64) RTCRayHit16 rh;
         for (int l = 0; l < 16; ++l)
           valid[l] = -1;
-        for (int x0 = 0; x0 < size; x0 += 16) {
+        for (int x0 = 0; x0 < size; x0 += b.w) {
           for (int l = 0; l < 16; ++l) {
             float o[3], d[3];
-            cam.ray(x0 + l, y, o, d);
+            cam.ray(x0 + l % b.w, by * b.h + l / b.w, o, d);
             rh.ray.org_x[l] = o[0], rh.ray.org_y[l] = o[1], rh.ray.org_z[l] = o[2];
             rh.ray.dir_x[l] = d[0], rh.ray.dir_y[l] = d[1], rh.ray.dir_z[l] = d[2];
             rh.ray.tnear[l] = 0;
@@ -285,12 +312,19 @@ int main(int argc, char **argv) {
           }
           rtcIntersect16(valid, sc, &ctx, &rh);
           for (int l = 0; l < 16; ++l)
-            te[static_cast<size_t>(y) * size + x0 + l] = rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID
-                                                              ? std::numeric_limits<float>::infinity()
-                                                              : rh.ray.tfar[l];
+            te[static_cast<size_t>(by * b.h + l / b.w) * size + x0 + l % b.w] =
+                rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity()
+                                                            : rh.ray.tfar[l];
         }
       });
-      std::printf(" embree16_mrays_s=%.3f embree16_disagree=%zu", rays / packetS / 1e6, disagreements());
+      return rays / packetS / 1e6;
+    };
+    if (size % 16 == 0) {
+      const double rowRate = packets16(Block{16, 1});
+      const size_t rowDisagree = disagreements();
+      const double rate = packets16(blockOf(16));
+      std::printf(" embree16_mrays_s=%.3f embree16_disagree=%zu embree16_row_mrays_s=%.3f embree16_row_disagree=%zu",
+                  rate, disagreements(), rowRate, rowDisagree);
     }
     std::printf(" rss_all_mib=%.1f", maxRssMiB());
     rtcReleaseScene(sc);

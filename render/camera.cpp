@@ -260,4 +260,17 @@ bool projectPoint(const Camera &cam, const Vec3 &p, double &x, double &y) {
   return true;
 }
 
+void tilePixelOrder(int x0, int y0, int x1, int y1, int perPacket, std::vector<Pixel> &order) {
+  int bw = 1, bh = 1; // grow the narrower side first, width on ties
+  while (2 * bw * bh <= perPacket) {
+    if (bw <= bh) bw *= 2;
+    else bh *= 2;
+  }
+  order.clear();
+  for (int by = y0; by < y1; by += bh)
+    for (int bx = x0; bx < x1; bx += bw)
+      for (int j = by; j < std::min(by + bh, y1); ++j)
+        for (int i = bx; i < std::min(bx + bw, x1); ++i) order.push_back({i, j});
+}
+
 } // namespace csgc::render

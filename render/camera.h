@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace csgc::render {
 
@@ -95,6 +96,18 @@ private:
   Vec3 origin_[4], normal_[4]; // a point and the inward normal of each side plane
   double length_[4] = {0, 0, 0, 0}; // |normal|; 0: a degenerate side (never culls)
 };
+
+// The pixels of the tile [x0, x1) x [y0, y1) in the order their rays are
+// traced, so that the `perPacket` pixels a packet takes are a compact block
+// (its rays part later than a row's do): blocks of bw x bh pixels, bw * bh
+// the largest power of two <= perPacket (4 x 4 for 16, 4 x 2 for 8, 2 x 2
+// for 4, 2 x 1 for 2, rows for 1), blocks in rows, and row by row within a
+// block; blocks at the tile's edges are cut. A permutation of the tile's
+// pixels.
+struct Pixel {
+  int i, j;
+};
+void tilePixelOrder(int x0, int y0, int x1, int y1, int perPacket, std::vector<Pixel> &order);
 
 // TileFrustum(cam, x0, y0, x1, y1).misses(lo, hi).
 bool rectangleMissesBox(const Camera &cam, double x0, double y0, double x1, double y1, const double lo[3],

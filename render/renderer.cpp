@@ -2,7 +2,8 @@
 //
 // Per 16x16 tile: a tile whose frustum misses the scene's bounding box is
 // background (its rays answered by that test). In any other tile every
-// sample's camera ray is traced in packets (shading precision), the lit hits
+// sample's camera ray is traced in packets (shading precision; a packet's
+// pixels are a block of the tile, tilePixelOrder), the lit hits
 // send shadow rays toward the key light in packets (phi, any crossing means
 // shadow: the light is directional), and the samples are shaded and averaged. The AOVs take the pixel-centre rays once more
 // through the f64 hit packets, so the depth image holds float(t) of exactly
@@ -116,6 +117,7 @@ template <class T> struct TileScratch {
   std::vector<Hit> hits;
   std::vector<Vec3> normal;
   std::vector<size_t> shadowOf;
+  std::vector<Pixel> order;
   std::optional<Tracer<T>> tracer;
   uint64_t generation = 0;
 
@@ -187,21 +189,27 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
   std::vector<Ray> &rays = sc.rays;
   std::vector<double> &sampleY = sc.sampleY, &xy = sc.xy;
   rays.resize(pixels * spp);
+  // Pixels in blocks as large as a packet's share of them (a pixel's samples
+  // go together): a block's rays part later than a row's.
+  const int width = std::is_same_v<T, float> ? scene->packet_width_f32 : scene->packet_width_f64;
+  std::vector<Pixel> &order = sc.order;
+  tilePixelOrder(x0, y0, x1, y1, std::max(1, width / spp), order);
   const CameraRays camRays(cam);
   size_t n = 0;
   if (spp == 1) { // samplePositions' one sample: the pixel centre
-    for (int j = y0; j < y1; ++j)
-      for (int i = x0; i < x1; ++i, ++n) camRays.at(i + 0.5, j + 0.5, rays[n].o, rays[n].d);
+    for (const Pixel &p : order) {
+      camRays.at(p.i + 0.5, p.j + 0.5, rays[n].o, rays[n].d);
+      ++n;
+    }
   } else {
     sampleY.resize(rays.size());
-    for (int j = y0; j < y1; ++j)
-      for (int i = x0; i < x1; ++i) {
-        samplePositions(i, j, cam.width, spp, xy);
-        for (int s = 0; s < spp; ++s, ++n) {
-          camRays.at(xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
-          sampleY[n] = xy[2 * s + 1];
-        }
+    for (const Pixel &p : order) {
+      samplePositions(p.i, p.j, cam.width, spp, xy);
+      for (int s = 0; s < spp; ++s, ++n) {
+        camRays.at(xy[2 * s], xy[2 * s + 1], rays[n].o, rays[n].d);
+        sampleY[n] = xy[2 * s + 1];
       }
+    }
   }
 
   Tracer<T> &tracer = sc.tracerFor(scene, job.generation);
@@ -245,27 +253,24 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
 
   // Shade and average the samples of each pixel.
   n = 0;
-  for (int j = y0; j < y1; ++j) {
-    const Vec3 rowBackground = spp == 1 ? background(j + 0.5, cam.height) : Vec3{}; // the one sample's
-    auto backgroundOf = [&](size_t k) {
-      return spp == 1 ? rowBackground : background(sampleY[k], cam.height);
+  for (const Pixel &p : order) {
+    auto backgroundOf = [&](size_t k) { // (the one sample's: the pixel centre's)
+      return background(spp == 1 ? p.j + 0.5 : sampleY[k], cam.height);
     };
-    for (int i = x0; i < x1; ++i) {
-      Vec3 sum{0, 0, 0};
-      for (int s = 0; s < spp; ++s, ++n) {
-        if (hits[n].leaf < 0) {
-          sum = sum + backgroundOf(n);
-          continue;
-        }
-        size_t m = job.material(hits[n].leaf);
-        double alpha = job.alpha[m];
-        Vec3 d{rays[n].d[0], rays[n].d[1], rays[n].d[2]};
-        Vec3 c = shadeSurface(job.light, job.albedo[m], normal[n], d, lit[n]);
-        sum = sum + (alpha < 1 ? alpha * c + (1 - alpha) * backgroundOf(n) : c);
+    Vec3 sum{0, 0, 0};
+    for (int s = 0; s < spp; ++s, ++n) {
+      if (hits[n].leaf < 0) {
+        sum = sum + backgroundOf(n);
+        continue;
       }
-      float *px = &job.out->rgb[3 * (size_t(j) * cam.width + i)];
-      for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / spp);
+      size_t m = job.material(hits[n].leaf);
+      double alpha = job.alpha[m];
+      Vec3 d{rays[n].d[0], rays[n].d[1], rays[n].d[2]};
+      Vec3 c = shadeSurface(job.light, job.albedo[m], normal[n], d, lit[n]);
+      sum = sum + (alpha < 1 ? alpha * c + (1 - alpha) * backgroundOf(n) : c);
     }
+    float *px = &job.out->rgb[3 * (size_t(p.j) * cam.width + p.i)];
+    for (int c = 0; c < 3; ++c) px[c] = float(sum[c] / spp);
   }
   job.cameraRays += n;
   job.shadowRays += lights;
@@ -273,26 +278,21 @@ template <class T> void shadeTile(Job &job, int x0, int y0, int x1, int y1) {
 
 void aovTile(Job &job, int x0, int y0, int x1, int y1) {
   const Camera &cam = *job.cam;
-  std::vector<Ray> rays;
-  rays.reserve(size_t(x1 - x0) * size_t(y1 - y0));
-  for (int j = y0; j < y1; ++j)
-    for (int i = x0; i < x1; ++i) {
-      Ray r;
-      cameraRay(cam, i, j, r.o, r.d);
-      rays.push_back(r);
-    }
+  std::vector<Pixel> order; // (as shadeTile's, for the f64 packets)
+  tilePixelOrder(x0, y0, x1, y1, std::max(1, job.view->scene->packet_width_f64), order);
+  std::vector<Ray> rays(order.size());
+  for (size_t k = 0; k < order.size(); ++k)
+    cameraRay(cam, order[k].i, order[k].j, rays[k].o, rays[k].d);
   Tracer<double> tracer(job.view->scene);
   std::vector<Hit> hits(rays.size());
   tracer.hit(rays.data(), rays.size(), 0.0, hits.data());
-  size_t n = 0;
   Frame &f = *job.out;
-  for (int j = y0; j < y1; ++j)
-    for (int i = x0; i < x1; ++i, ++n) {
-      size_t px = size_t(j) * cam.width + i;
-      f.depth[px] = float(hits[n].t);
-      f.leaf[px] = hits[n].leaf;
-      for (int c = 0; c < 3; ++c) f.normals[3 * px + c] = float(hits[n].n[c]);
-    }
+  for (size_t k = 0; k < order.size(); ++k) {
+    size_t px = size_t(order[k].j) * cam.width + order[k].i;
+    f.depth[px] = float(hits[k].t);
+    f.leaf[px] = hits[k].leaf;
+    for (int c = 0; c < 3; ++c) f.normals[3 * px + c] = float(hits[k].n[c]);
+  }
   job.cameraRays += rays.size();
 }
 

@@ -6,8 +6,10 @@
 #    --embree: 512x512 camera rays framing [-1,1]^3), the interpreter's and,
 #    from csgc_scale_bench_jit --jit, the JIT's phi (its compile time too;
 #    "refused" where the JIT does not take the scene), best of 3 runs each;
-#    then packets as a renderer traces them (runs of neighbouring pixels of
-#    a row): the JIT's phi_packet against Embree's rtcIntersect16. A
+#    then packets as csgc's renderer traces them (blocks of pixels: 4 x 2
+#    for 8 lanes, 4 x 4 for 16): the JIT's phi_packet against Embree's
+#    rtcIntersect16 on 4 x 4 blocks (the benchmarks also print both over
+#    runs of a row, as *_row_*; not in the table). A
 #    Markdown table, and a plot of the curves (tools/plot_scale.py).
 # 2. OpenSCAD's Menger sponge (example024, level 3) and the next level
 #    (-D n=4): leaves, front-end time and `csgc render --optimized --stats`

@@ -2,6 +2,7 @@
 #include "render/cli.h"
 #include "tests/unit/render_support.h"
 
+#include <algorithm>
 #include <cmath>
 
 using namespace csgc::render;
@@ -262,5 +263,39 @@ TEST_CASE("render camera: a tile's frustum misses only boxes no ray of it meets"
     // An unbounded box is never culled.
     const double ulo[3] = {-INFINITY, 5, 5}, uhi[3] = {INFINITY, 6, 6};
     CHECK_FALSE(rectangleMissesBox(cam, 0, 0, 16, 16, ulo, uhi));
+  }
+}
+
+TEST_CASE("render tiles: a packet's pixels are a block of the tile", "[render]") {
+  struct Case {
+    int perPacket, bw, bh;
+  };
+  for (Case c : {Case{16, 4, 4}, Case{8, 4, 2}, Case{4, 2, 2}, Case{2, 2, 1}, Case{1, 1, 1}, Case{12, 4, 2}}) {
+    INFO("pixels per packet " << c.perPacket);
+    // A whole tile: every run of bw * bh pixels fills one bw x bh block.
+    std::vector<Pixel> order;
+    tilePixelOrder(32, 16, 48, 32, c.perPacket, order);
+    REQUIRE(order.size() == 256);
+    const size_t block = size_t(c.bw) * size_t(c.bh);
+    for (size_t first = 0; first < order.size(); first += block) {
+      int iLo = order[first].i, jLo = order[first].j;
+      CHECK(iLo % c.bw == 0);
+      CHECK(jLo % c.bh == 0);
+      for (size_t k = first; k < first + block; ++k) {
+        CHECK(order[k].i - iLo == int(k - first) % c.bw);
+        CHECK(order[k].j - jLo == int(k - first) / c.bw);
+      }
+    }
+    // Cut tiles at the image's edges: each pixel once.
+    for (auto [w, h] : {std::pair{5, 3}, std::pair{16, 1}, std::pair{1, 16}, std::pair{7, 9}}) {
+      tilePixelOrder(10, 20, 10 + w, 20 + h, c.perPacket, order);
+      REQUIRE(order.size() == size_t(w) * size_t(h));
+      std::vector<int> seen(size_t(w) * size_t(h), 0);
+      for (const Pixel &p : order) {
+        REQUIRE((p.i >= 10 && p.i < 10 + w && p.j >= 20 && p.j < 20 + h));
+        ++seen[size_t(p.j - 20) * size_t(w) + size_t(p.i - 10)];
+      }
+      CHECK(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
+    }
   }
 }

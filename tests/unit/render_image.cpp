@@ -190,13 +190,17 @@ TEST_CASE("render shadow: the ball's shadow on the ground is darker than lit gro
 }
 
 TEST_CASE("render packets: the packet path is used and equals the scalar path", "[render]") {
+  // (One sample per pixel: the packets take blocks of 4 x 2 pixels (f32) and
+  // 2 x 2 (the f64 AOVs); four: 2 x 1 and rows.)
+  const int spp = GENERATE(1, 4);
+  INFO("spp " << spp);
   MockScene m;
   m.hasPlane = true;
   m.build(true);
   SceneView view = viewOf(m);
   RenderOptions opt = frontView(50, 30);
   opt.eye = Vec3{3, -7, 4};
-  opt.spp = 4;
+  opt.spp = spp;
   Frame packets = render(view, opt);
   CHECK(m.packetCalls > 0);
   CHECK(m.scalarCalls == 0);
