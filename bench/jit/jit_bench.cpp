@@ -180,7 +180,7 @@ int main(int argc, char **argv) {
   std::printf("phi f32: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", js / 1e6, W, jp / 1e6,
               jp / js);
   // The rays a renderer traces in packets: a camera's, W neighbouring
-  // pixels of a row per packet (512 x 512, from 2 extents away on a
+  // pixels of a row per packet (and then in blocks of pixels) (512 x 512, from 2 extents away on a
   // diagonal towards the origin, a field of view of twice the extent there).
   {
     const int side = 512;
@@ -230,6 +230,42 @@ int main(int argc, char **argv) {
     });
     std::printf("phi f32, camera rays: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", cs / 1e6,
                 W, cp / 1e6, cp / cs);
+    // The same rays as csgc's renderer now packs them: a block of bw x bh
+    // pixels per packet (render/camera.h, tilePixelOrder).
+    int bw = 1, bh = 1;
+    while (2 * bw * bh <= W)
+      (bw <= bh ? bw : bh) *= 2;
+    if (side % bw == 0 && side % bh == 0 && bw * bh == W && cameraCount == side * side) {
+      std::vector<float> blockSoa(6 * static_cast<size_t>(side) * side);
+      int p = 0;
+      for (int by = 0; by < side; by += bh)
+        for (int bx = 0; bx < side; bx += bw, p += W)
+          for (int l = 0; l < W; ++l)
+            for (int k = 0; k < 6; ++k)
+              blockSoa[6 * static_cast<size_t>(p) + k * W + l] =
+                  cam[6 * (static_cast<size_t>(by + l / bw) * side + bx + l % bw) + k];
+      auto packets = [&](const std::vector<float> &soa) {
+        double sum = 0;
+        std::vector<float> t(W);
+        for (int q = 0; q < p; q += W) {
+          sj.phi_packet_f32(sj.self, &soa[6 * static_cast<size_t>(q)], 0, t.data());
+          for (float x : t)
+            sum += std::isinf(x) ? 0 : x;
+        }
+        return sum;
+      };
+      // Rows and blocks alternately, best of 7 each: measured one after the
+      // other, blocks came out 0.88-0.98x rows where an interleaved run of
+      // the same code gave 1.00-1.07x.
+      double rows = 0, blocks = 0;
+      for (int run = 0; run < 7; ++run) {
+        rows = std::max(rows, rateOver(p, [&] { return packets(camSoa); }));
+        blocks = std::max(blocks, rateOver(p, [&] { return packets(blockSoa); }));
+      }
+      std::printf("phi f32, camera rays in %dx%d blocks: jit packet(W=%d) %.2f Mrays/s (x%.2f of scalar), in rows"
+                  " %.2f Mrays/s (x%.2f of rows)\n",
+                  bw, bh, W, blocks / 1e6, blocks / cs, rows / 1e6, blocks / rows);
+    }
   }
   return 0;
 }
