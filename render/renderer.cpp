@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <atomic>
 #include <thread>
+#include <type_traits>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>

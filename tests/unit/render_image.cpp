@@ -190,8 +190,9 @@ TEST_CASE("render shadow: the ball's shadow on the ground is darker than lit gro
 }
 
 TEST_CASE("render packets: the packet path is used and equals the scalar path", "[render]") {
-  // (One sample per pixel: the packets take blocks of 4 x 2 pixels (f32) and
-  // 2 x 2 (the f64 AOVs); four: 2 x 1 and rows.)
+  // (The mock's packets: 8 f32 lanes, 4 f64. One sample per pixel: blocks of
+  // 4 x 2 pixels; four: 2 x 1; the f64 AOVs of pixel centres 2 x 2 either
+  // way. The scalar path traces rows.)
   const int spp = GENERATE(1, 4);
   INFO("spp " << spp);
   MockScene m;
