@@ -17,14 +17,15 @@
 // Then packets, as csgc's renderer traces: the JIT's phi_packet f32 over
 // blocks of W pixels (W its packet width: 4 x 2 pixels for 8, 4 x 4 for 16),
 // and with --embree Embree's rtcIntersect16 over blocks of 4 x 4, with the
-// same checks; and both again over runs of W (16) pixels of a row (the
-// *_row_* figures).
+// same checks; and both over runs of W (16) pixels of a row first (the
+// *_row_* figures; timed before the blocks, not interleaved).
 // Last, the malloc it ran on.
 #include "compiler/interp/interpreter.h"
 #ifdef CSGC_SCALE_JIT
 #include "compiler/jit/jit.h"
 #endif
 #include "compiler/pipeline/pipeline.h"
+#include "render/packet_block.h"
 
 #include <algorithm>
 #include <array>
@@ -80,17 +81,8 @@ struct Camera {
   }
 };
 
-// The block of pixels a packet of W rays takes (render/camera.h,
-// tilePixelOrder: 4 x 4 for 16, 4 x 2 for 8, 2 x 2 for 4).
-struct Block {
-  int w, h;
-};
-Block blockOf(int W) {
-  Block b{1, 1};
-  while (2 * b.w * b.h <= W)
-    (b.w <= b.h ? b.w : b.h) *= 2;
-  return b;
-}
+// The block of pixels a packet of W rays takes, as in csgc's renderer.
+using Block = render::PacketBlock;
 
 // Runs body(row) over the rows on `threads` threads; returns the seconds.
 template <class F> double overRows(int rows, int threads, F body) {
@@ -193,8 +185,8 @@ int main(int argc, char **argv) {
       // renderer takes them (render/camera.h, tilePixelOrder), and a run of
       // W pixels of a row for comparison.
       const int W = tab.packet_width_f32;
-      const Block block = blockOf(W);
-      if (W > 0 && size % block.w == 0 && size % block.h == 0) {
+      const Block block = render::packetBlock(W);
+      if (W > 0 && W <= 64 && size % block.w == 0 && size % block.h == 0) { // (t: room for 64 lanes)
         auto trace = [&](Block b) {
           auto band = [&](int by) { // rows [by * b.h, (by + 1) * b.h)
             std::vector<float> soa(6 * static_cast<size_t>(W));
@@ -322,7 +314,7 @@ int main(int argc, char **argv) {
     if (size % 16 == 0) {
       const double rowRate = packets16(Block{16, 1});
       const size_t rowDisagree = disagreements();
-      const double rate = packets16(blockOf(16));
+      const double rate = packets16(render::packetBlock(16));
       std::printf(" embree16_mrays_s=%.3f embree16_disagree=%zu embree16_row_mrays_s=%.3f embree16_row_disagree=%zu",
                   rate, disagreements(), rowRate, rowDisagree);
     }

@@ -261,11 +261,8 @@ bool projectPoint(const Camera &cam, const Vec3 &p, double &x, double &y) {
 }
 
 void tilePixelOrder(int x0, int y0, int x1, int y1, int perPacket, std::vector<Pixel> &order) {
-  int bw = 1, bh = 1; // grow the narrower side first, width on ties
-  while (2 * bw * bh <= perPacket) {
-    if (bw <= bh) bw *= 2;
-    else bh *= 2;
-  }
+  const PacketBlock block = packetBlock(perPacket);
+  const int bw = block.w, bh = block.h;
   order.clear();
   for (int by = y0; by < y1; by += bh)
     for (int bx = x0; bx < x1; bx += bw)

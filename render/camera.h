@@ -13,6 +13,7 @@
 // along y) so the basis stays defined.
 #pragma once
 
+#include "render/packet_block.h"
 #include "render/renderer.h"
 
 #include <cmath>
@@ -99,11 +100,10 @@ private:
 
 // The pixels of the tile [x0, x1) x [y0, y1) in the order their rays are
 // traced, so that the `perPacket` pixels a packet takes are a compact block
-// (its rays part later than a row's do): blocks of bw x bh pixels, bw * bh
-// the largest power of two <= perPacket (4 x 4 for 16, 4 x 2 for 8, 2 x 2
-// for 4, 2 x 1 for 2, rows for 1), blocks in rows, and row by row within a
-// block; blocks at the tile's edges are cut. A permutation of the tile's
-// pixels.
+// (its rays part later than a row's do): blocks of packetBlock(perPacket)
+// pixels (packet_block.h: 4 x 2 for 8, 4 x 4 for 16, rows for 1), blocks
+// in rows, and row by row within a block; blocks at the tile's edges are
+// cut. A permutation of the tile's pixels.
 struct Pixel {
   int i, j;
 };

@@ -9,6 +9,7 @@
 #include "compiler/interp/interp_backend.h"
 #include "compiler/jit/jit.h"
 #include "compiler/pipeline/pipeline.h"
+#include "render/packet_block.h"
 
 #include <algorithm>
 #include <chrono>
@@ -179,9 +180,10 @@ int main(int argc, char **argv) {
   double js = scalar32(sj), jp = packet32(sj);
   std::printf("phi f32: jit scalar %.2f Mrays/s, jit packet(W=%d) %.2f Mrays/s (x%.2f)\n", js / 1e6, W, jp / 1e6,
               jp / js);
-  // The rays a renderer traces in packets: a camera's, W neighbouring
-  // pixels of a row per packet (and then in blocks of pixels) (512 x 512, from 2 extents away on a
-  // diagonal towards the origin, a field of view of twice the extent there).
+  // The rays a renderer traces in packets: a camera's (512 x 512, from 2
+  // extents away on a diagonal towards the origin, a field of view of twice
+  // the extent there), W neighbouring pixels of a row per packet, and then
+  // a block of pixels per packet.
   {
     const int side = 512;
     const double eye[3] = {0.6 * r, -0.7 * r, 0.4 * r};
@@ -232,9 +234,8 @@ int main(int argc, char **argv) {
                 W, cp / 1e6, cp / cs);
     // The same rays as csgc's renderer now packs them: a block of bw x bh
     // pixels per packet (render/camera.h, tilePixelOrder).
-    int bw = 1, bh = 1;
-    while (2 * bw * bh <= W)
-      (bw <= bh ? bw : bh) *= 2;
+    const render::PacketBlock block = render::packetBlock(W);
+    const int bw = block.w, bh = block.h;
     if (side % bw == 0 && side % bh == 0 && bw * bh == W && cameraCount == side * side) {
       std::vector<float> blockSoa(6 * static_cast<size_t>(side) * side);
       int p = 0;

@@ -256,16 +256,24 @@ TEST_CASE("robust: compile and dump take -O 0..3 and refuse other levels", "[rob
   fs::path scene = writeFile("opt_cube.csg", "difference() { cube(2, center = true); sphere(1.2); }\n");
   fs::path dir = scratch() / "opt-levels";
   fs::create_directories(dir);
-  for (int level : {0, 3}) {
-    const fs::path object = dir / ("s" + std::to_string(level) + ".o");
-    ToolRun r = runTool("compile '" + scene.string() + "' -O " + std::to_string(level) + " -o '" + object.string() + "'");
+  std::string objects[2], irs[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string level = k == 0 ? "0" : "3";
+    const fs::path object = dir / ("s" + level + ".o");
+    ToolRun r = runTool("compile '" + scene.string() + "' -O " + level + " -o '" + object.string() + "'");
     INFO(r.err);
     CHECK(r.status == 0);
     CHECK(fs::file_size(object) > 0);
-    ToolRun ir = runTool("dump --llvm -O " + std::to_string(level) + " '" + scene.string() + "'");
+    objects[k] = readFile(object);
+    ToolRun ir = runTool("dump --llvm -O " + level + " '" + scene.string() + "'");
     CHECK(ir.status == 0);
     CHECK(ir.out.find("define") != std::string::npos);
+    irs[k] = ir.out;
   }
+  // The level reaches LLVM: -O0 code is not -O3 code (the object test
+  // checks that their answers are the same).
+  CHECK(objects[0] != objects[1]);
+  CHECK(irs[0] != irs[1]);
   for (const char *bad : {"4", "-1", "fast"}) {
     INFO("-O " << bad);
     ToolRun r = runTool("compile '" + scene.string() + "' -O " + bad + " -o '" + (dir / "bad.o").string() + "'");
