@@ -8,7 +8,7 @@ target_compile_definitions(csgc PRIVATE CSGC_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/
 add_executable(csgc_jit_bench jit/jit_bench.cpp)
 target_link_libraries(csgc_jit_bench PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_allocator)
 
-# csgc_scale_bench FILE.csg [--embree]: compile time, max RSS and primary-ray
+# csgc_scale_bench FILE.csg [--embree] [--rounds N]: compile time, max RSS and primary-ray
 # rate as scenes grow (tools/gen_spheres.py), optionally against Embree 3.
 add_executable(csgc_scale_bench scale_bench.cpp)
 target_link_libraries(csgc_scale_bench PRIVATE csgc_pipeline csgc_interp csgc_allocator)
@@ -20,7 +20,11 @@ target_link_libraries(csgc_scale_bench_jit PRIVATE csgc_pipeline csgc_interp csg
 find_library(CSGC_EMBREE3 embree3)
 find_path(CSGC_EMBREE3_INCLUDE embree3/rtcore.h)
 if(CSGC_EMBREE3 AND CSGC_EMBREE3_INCLUDE)
-  target_include_directories(csgc_scale_bench PRIVATE ${CSGC_EMBREE3_INCLUDE})
-  target_link_libraries(csgc_scale_bench PRIVATE ${CSGC_EMBREE3})
-  target_compile_definitions(csgc_scale_bench PRIVATE CSGC_HAVE_EMBREE)
+  # Both: csgc_scale_bench_jit --jit --embree sets the JIT against Embree in
+  # one process, the same minutes.
+  foreach(bench csgc_scale_bench csgc_scale_bench_jit)
+    target_include_directories(${bench} PRIVATE ${CSGC_EMBREE3_INCLUDE})
+    target_link_libraries(${bench} PRIVATE ${CSGC_EMBREE3})
+    target_compile_definitions(${bench} PRIVATE CSGC_HAVE_EMBREE)
+  endforeach()
 endif()

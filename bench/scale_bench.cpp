@@ -1,24 +1,29 @@
 // scale_bench.cpp: how compile time, memory and ray cost grow with a scene's
-// size (csgc_scale_bench FILE.csg [--size 512] [--threads 2] [--jit] [--embree]).
+// size (csgc_scale_bench FILE.csg [--size 512] [--threads 2] [--rounds 3]
+// [--jit] [--embree]).
 //
 // One scene per process, so the max RSS is this scene's. Compile time is
 // source -> IR (BVHs included) -> interpreter ready. Rays: a size x size
 // pinhole camera at (0, 0, 5) framing [-1, 1]^3, phi with tmin = 0 in float,
-// rows split over the threads. With --embree, the same rays through Embree 3
-// (RTC_GEOMETRY_TYPE_SPHERE_POINT over the IR's unmapped sphere leaves), its
-// build time, and how many rays the two disagree on (hit vs miss, or t
-// farther apart than 1e-4 relative). With --jit (only in csgc_scale_bench_jit,
-// the same source linked with LLVM, which adds some 45 MiB to the max RSS,
-// so csgc_scale_bench reports the interpreter's memory alone), the same rays
-// through the JIT's phi f32 (-O3; its large unions as tables,
-// compiler/jit/tables.h): its compile time (IR -> a callable phi f32) and
-// rate, and on how many rays its t is not the interpreter's bit for bit; or
-// jit=refused (the reason on stderr) when the JIT does not take the scene.
-// Then packets, as csgc's renderer traces: the JIT's phi_packet f32 over
-// blocks of W pixels (W its packet width: 4 x 2 pixels for 8, 4 x 4 for 16),
-// and with --embree Embree's rtcIntersect16 over blocks of 4 x 4, with the
-// same checks; and both over runs of W (16) pixels of a row first (the
-// *_row_* figures; timed before the blocks, not interleaved).
+// rows split over the threads, through the interpreter. With --embree, the
+// same rays through Embree 3 (RTC_GEOMETRY_TYPE_SPHERE_POINT over the IR's
+// unmapped sphere leaves), its build time, and how many rays the two
+// disagree on (hit vs miss, or t farther apart than 1e-4 relative). With
+// --jit (only in csgc_scale_bench_jit, the same source linked with LLVM,
+// which adds some 45 MiB to the max RSS, so csgc_scale_bench reports the
+// interpreter's memory alone), the same rays through the JIT's phi f32 (-O3;
+// its large unions as tables, compiler/jit/tables.h): its compile time (IR
+// -> a callable phi f32) and rate, and on how many rays its t is not the
+// interpreter's bit for bit; or jit=refused (the reason on stderr) when the
+// JIT does not take the scene.
+// Packets, as csgc's renderer traces: the JIT's phi_packet f32 over blocks
+// of W pixels (W its packet width: 4 x 2 pixels for 8, 4 x 4 for 16), and
+// Embree's rtcIntersect16 over blocks of 4 x 4, with the same checks; and
+// both over runs of W (16) pixels of a row (the *_row_* figures).
+// Every way of tracing runs once per round, in an order that turns by one
+// each round, and reports its best round: csgc_scale_bench_jit --jit
+// --embree thus sets the JIT against Embree in the same minutes, which on a
+// shared machine two processes do not.
 // Last, the malloc it ran on.
 #include "compiler/interp/interpreter.h"
 #ifdef CSGC_SCALE_JIT
@@ -35,6 +40,7 @@
 #include <cstdio>
 #include <cstring>
 #include <dlfcn.h>
+#include <functional>
 #include <string>
 #include <sys/resource.h>
 #include <thread>
@@ -102,21 +108,31 @@ template <class F> double overRows(int rows, int threads, F body) {
 
 int main(int argc, char **argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: csgc_scale_bench FILE.csg [--size N] [--threads N] [--embree]\n");
+    std::fprintf(stderr, "usage: csgc_scale_bench FILE.csg [--size N] [--threads N] [--rounds N] [--jit] [--embree]\n");
     return 2;
   }
   std::string path = argv[1];
-  int size = 512, threads = 2;
+  int size = 512, threads = 2, rounds = 3;
   bool embree = false, withJit = false;
   for (int i = 2; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--size") && i + 1 < argc)
       size = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
       threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--rounds") && i + 1 < argc)
+      rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--embree"))
       embree = true;
     else if (!std::strcmp(argv[i], "--jit"))
       withJit = true;
+    else {
+      std::fprintf(stderr, "csgc_scale_bench: error: unknown argument '%s'\n", argv[i]);
+      return 2;
+    }
+  }
+  if (size < 16 || size > 8192 || threads < 1 || threads > 256 || rounds < 1 || rounds > 100) {
+    std::fprintf(stderr, "csgc_scale_bench: error: --size takes 16..8192, --threads 1..256, --rounds 1..100\n");
+    return 2;
   }
 
   auto c0 = Clock::now();
@@ -136,28 +152,54 @@ int main(int argc, char **argv) {
   Interpreter<float> interp(*comp.scene);
   auto c2 = Clock::now();
   const double rssCompile = maxRssMiB();
+  std::printf("file=%s leaves=%zu nodes=%zu front_s=%.4f interp_build_s=%.4f compile_s=%.4f rss_mib=%.1f rounds=%d",
+              path.c_str(), comp.scene->leaves.size(), comp.scene->nodes.size(), seconds(c0, c1), seconds(c1, c2),
+              seconds(c0, c2), rssCompile, rounds);
 
-  Camera cam{size};
-  std::vector<float> ts(static_cast<size_t>(size) * size);
-  double traceS = overRows(size, threads, [&](int y) {
-    for (int x = 0; x < size; ++x) {
-      float o[3], d[3];
-      cam.ray(x, y, o, d);
-      ts[static_cast<size_t>(y) * size + x] = interp.phi(o, d, 0.0f);
-    }
-  });
-  size_t hits = std::count_if(ts.begin(), ts.end(), [](float t) { return std::isfinite(t); });
-  const double rays = double(size) * size;
-  std::printf("file=%s leaves=%zu nodes=%zu front_s=%.4f interp_build_s=%.4f compile_s=%.4f rss_mib=%.1f "
-              "trace_s=%.4f mrays_s=%.3f hits=%zu",
-              path.c_str(), comp.scene->leaves.size(), comp.scene->nodes.size(), seconds(c0, c1),
-              seconds(c1, c2), seconds(c0, c2), rssCompile, traceS, rays / traceS / 1e6, hits);
+  const Camera cam{size};
+  const size_t pixels = static_cast<size_t>(size) * size;
+  const double rays = double(pixels);
+  // The ways of tracing the camera's rays: each fills its own answers (t
+  // per pixel, inf on a miss) in one timed pass.
+  struct Method {
+    std::string name; // its fields' prefix
+    std::function<void(std::vector<float> &)> pass;
+    std::vector<float> t;
+    double best = std::numeric_limits<double>::infinity(); // seconds
+  };
+  std::vector<Method> methods;
+  auto add = [&](std::string name, std::function<void(std::vector<float> &)> pass) {
+    methods.push_back(Method{std::move(name), std::move(pass), std::vector<float>(pixels)});
+    return methods.size() - 1;
+  };
+  auto rate = [&](const Method &m) { return rays / m.best / 1e6; }; // Mrays/s
+  auto oneRay = [&](auto &&trace) { // trace(o, d) -> t, over the rows
+    return [&, trace](std::vector<float> &t) {
+      overRows(size, threads, [&](int y) {
+        for (int x = 0; x < size; ++x) {
+          float o[3], d[3];
+          cam.ray(x, y, o, d);
+          t[static_cast<size_t>(y) * size + x] = trace(o, d);
+        }
+      });
+    };
+  };
+  const size_t interpM = add("", oneRay([&](const float *o, const float *d) { return interp.phi(o, d, 0.0f); }));
+  // The answers' checks, printed after the rounds.
+  std::vector<std::function<void()>> reports;
+  [[maybe_unused]] auto bitDiffer = [&](const Method &m) {
+    size_t n = 0;
+    for (size_t i = 0; i < pixels; ++i)
+      n += !(m.t[i] == methods[interpM].t[i]);
+    return n;
+  };
 
 #ifdef CSGC_SCALE_JIT
+  std::unique_ptr<Backend> jit;
   if (withJit) {
     auto j0 = Clock::now();
     std::string jitError;
-    std::unique_ptr<Backend> jit = jit::compileScene(*comp.scene, {}, &jitError);
+    jit = jit::compileScene(*comp.scene, {}, &jitError);
     if (jit) { // phi f32 compiles on its first call: make that call here
       const float o[3] = {0, 0, 5}, d[3] = {0, 0, -1};
       jit->table().phi_f32(jit->table().self, o, d, 0.0f);
@@ -167,57 +209,56 @@ int main(int argc, char **argv) {
       std::fprintf(stderr, "csgc_scale_bench: the JIT refused the scene: %s\n", jitError.c_str());
       std::printf(" jit=refused");
     } else {
-      const csgc_scene &tab = jit->table();
-      std::vector<float> tj(ts.size());
-      double jitS = overRows(size, threads, [&](int y) {
-        for (int x = 0; x < size; ++x) {
-          float o[3], d[3];
-          cam.ray(x, y, o, d);
-          tj[static_cast<size_t>(y) * size + x] = tab.phi_f32(tab.self, o, d, 0.0f);
-        }
+      std::printf(" jit_compile_s=%.4f", seconds(j0, j1));
+      const csgc_scene *tab = &jit->table();
+      const size_t one =
+          add("jit_", oneRay([tab](const float *o, const float *d) { return tab->phi_f32(tab->self, o, d, 0.0f); }));
+      reports.push_back([&, one] {
+        const Method &m = methods[one];
+        std::printf(" jit_trace_s=%.4f jit_mrays_s=%.3f jit_differ=%zu", m.best, rate(m), bitDiffer(m));
       });
-      size_t differ = 0;
-      for (size_t i = 0; i < ts.size(); ++i)
-        differ += !(tj[i] == ts[i]);
-      std::printf(" jit_compile_s=%.4f jit_trace_s=%.4f jit_mrays_s=%.3f jit_differ=%zu", seconds(j0, j1), jitS,
-                  rays / jitS / 1e6, differ);
       // Packets: W pixels at a time (SoA rays), a block of bw x bh as the
       // renderer takes them (render/camera.h, tilePixelOrder), and a run of
       // W pixels of a row for comparison.
-      const int W = tab.packet_width_f32;
+      const int W = tab->packet_width_f32;
       const Block block = render::packetBlock(W);
-      if (W > 0 && W <= 64 && size % block.w == 0 && size % block.h == 0) { // (t: room for 64 lanes)
-        auto trace = [&](Block b) {
-          auto band = [&](int by) { // rows [by * b.h, (by + 1) * b.h)
-            std::vector<float> soa(6 * static_cast<size_t>(W));
-            float t[64];
-            for (int x0 = 0; x0 < size; x0 += b.w) {
-              for (int l = 0; l < W; ++l) {
-                float o[3], d[3];
-                cam.ray(x0 + l % b.w, by * b.h + l / b.w, o, d);
-                for (int k = 0; k < 3; ++k) {
-                  soa[k * W + l] = o[k];
-                  soa[(3 + k) * W + l] = d[k];
+      if (W > 0 && W <= 64 && size % block.w == 0 && size % block.h == 0 && size % W == 0) { // (t: 64 lanes)
+        auto packets = [&, tab, W](Block b) {
+          return [&, tab, W, b](std::vector<float> &out) {
+            overRows(size / b.h, threads, [&](int by) { // rows [by * b.h, (by + 1) * b.h)
+              std::vector<float> soa(6 * static_cast<size_t>(W));
+              float t[64];
+              for (int x0 = 0; x0 < size; x0 += b.w) {
+                for (int l = 0; l < W; ++l) {
+                  float o[3], d[3];
+                  cam.ray(x0 + l % b.w, by * b.h + l / b.w, o, d);
+                  for (int k = 0; k < 3; ++k) {
+                    soa[k * W + l] = o[k];
+                    soa[(3 + k) * W + l] = d[k];
+                  }
                 }
+                tab->phi_packet_f32(tab->self, soa.data(), 0.0f, t);
+                for (int l = 0; l < W; ++l)
+                  out[static_cast<size_t>(by * b.h + l / b.w) * size + x0 + l % b.w] = t[l];
               }
-              tab.phi_packet_f32(tab.self, soa.data(), 0.0f, t);
-              for (int l = 0; l < W; ++l)
-                tj[static_cast<size_t>(by * b.h + l / b.w) * size + x0 + l % b.w] = t[l];
-            }
+            });
           };
-          band(0); // the packet entry points compile on their first call
-          std::fill(tj.begin(), tj.end(), 0.0f);
-          const double packetS = overRows(size / b.h, threads, band);
-          size_t packetDiffer = 0;
-          for (size_t i = 0; i < ts.size(); ++i)
-            packetDiffer += !(tj[i] == ts[i]);
-          return std::pair{rays / packetS / 1e6, packetDiffer};
         };
-        auto [rowRate, rowDiffer] = trace(Block{W, 1});
-        auto [rate, differ] = trace(block);
-        std::printf(" jit_packet_width=%d jit_packet_block=%dx%d jit_packet_mrays_s=%.3f jit_packet_differ=%zu"
-                    " jit_packet_row_mrays_s=%.3f jit_packet_row_differ=%zu",
-                    W, block.w, block.h, rate, differ, rowRate, rowDiffer);
+        { // the packet entry points compile on their first call
+          std::vector<float> soa(6 * static_cast<size_t>(W), 0.0f);
+          float t[64];
+          for (int l = 0; l < W; ++l)
+            soa[5 * W + l] = -1, soa[2 * W + l] = 5;
+          tab->phi_packet_f32(tab->self, soa.data(), 0.0f, t);
+        }
+        const size_t blocks = add("jit_packet_", packets(block));
+        const size_t row = add("jit_packet_row_", packets(Block{W, 1}));
+        reports.push_back([&, W, block, blocks, row] {
+          std::printf(" jit_packet_width=%d jit_packet_block=%dx%d jit_packet_mrays_s=%.3f jit_packet_differ=%zu"
+                      " jit_packet_row_mrays_s=%.3f jit_packet_row_differ=%zu",
+                      W, block.w, block.h, rate(methods[blocks]), bitDiffer(methods[blocks]), rate(methods[row]),
+                      bitDiffer(methods[row]));
+        });
       }
     }
   }
@@ -227,11 +268,14 @@ int main(int argc, char **argv) {
 #endif
 
 #ifdef CSGC_HAVE_EMBREE
+  RTCDevice dev = nullptr;
+  RTCScene sc = nullptr;
+  std::vector<size_t> embreeMethods;
   if (embree) {
     auto e0 = Clock::now();
     std::string config = "threads=" + std::to_string(threads);
-    RTCDevice dev = rtcNewDevice(config.c_str());
-    RTCScene sc = rtcNewScene(dev);
+    dev = rtcNewDevice(config.c_str());
+    sc = rtcNewScene(dev);
     std::vector<std::array<float, 4>> pts;
     for (const ir::Leaf &leaf : comp.scene->leaves)
       if (!leaf.mapped && leaf.parts.size() == 1 && leaf.parts[0].kind == ir::PartKind::Sphere) {
@@ -246,85 +290,116 @@ int main(int argc, char **argv) {
     rtcAttachGeometry(sc, g);
     rtcReleaseGeometry(g);
     rtcCommitScene(sc);
-    auto e1 = Clock::now();
-    std::vector<float> te(ts.size());
-    double embreeS = overRows(size, threads, [&](int y) {
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      for (int x = 0; x < size; ++x) {
-        float o[3], d[3];
-        cam.ray(x, y, o, d);
-        RTCRayHit rh{};
-        rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
-        rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
-        rh.ray.tnear = 0;
-        rh.ray.tfar = std::numeric_limits<float>::infinity();
-        rh.ray.mask = ~0u;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(sc, &ctx, &rh);
-        te[static_cast<size_t>(y) * size + x] =
-            rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity() : rh.ray.tfar;
-      }
+    std::printf(" embree_build_s=%.4f", seconds(e0, Clock::now()));
+    const size_t one = add("embree_", [&](std::vector<float> &out) {
+      overRows(size, threads, [&](int y) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        for (int x = 0; x < size; ++x) {
+          float o[3], d[3];
+          cam.ray(x, y, o, d);
+          RTCRayHit rh{};
+          rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
+          rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
+          rh.ray.tnear = 0;
+          rh.ray.tfar = std::numeric_limits<float>::infinity();
+          rh.ray.mask = ~0u;
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(sc, &ctx, &rh);
+          out[static_cast<size_t>(y) * size + x] =
+              rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity() : rh.ray.tfar;
+        }
+      });
     });
-    auto disagreements = [&] {
+    embreeMethods.push_back(one);
+    auto disagreements = [&](const Method &m) {
+      const std::vector<float> &ts = methods[interpM].t;
       size_t n = 0;
-      for (size_t i = 0; i < ts.size(); ++i) {
-        bool a = std::isfinite(ts[i]), b = std::isfinite(te[i]);
-        if (a != b || (a && std::fabs(ts[i] - te[i]) > 1e-4f * std::max(1.0f, std::fabs(ts[i]))))
+      for (size_t i = 0; i < pixels; ++i) {
+        bool a = std::isfinite(ts[i]), b = std::isfinite(m.t[i]);
+        if (a != b || (a && std::fabs(ts[i] - m.t[i]) > 1e-4f * std::max(1.0f, std::fabs(ts[i]))))
           ++n;
       }
       return n;
     };
-    const size_t disagree = disagreements();
-    std::printf(" embree_build_s=%.4f embree_trace_s=%.4f embree_mrays_s=%.3f disagree=%zu", seconds(e0, e1),
-                embreeS, rays / embreeS / 1e6, disagree);
+    reports.push_back([&, one, disagreements] {
+      const Method &m = methods[one];
+      std::printf(" embree_trace_s=%.4f embree_mrays_s=%.3f disagree=%zu", m.best, rate(m), disagreements(m));
+    });
     // Packets of 16 pixels (rtcIntersect16): 4 x 4 blocks, as csgc's
     // renderer would take them, and runs of 16 pixels of a row.
     auto packets16 = [&](Block b) {
-      std::fill(te.begin(), te.end(), 0.0f);
-      double packetS = overRows(size / b.h, threads, [&](int by) {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        alignas(64) int valid[16];
-        alignas(64) RTCRayHit16 rh;
-        for (int l = 0; l < 16; ++l)
-          valid[l] = -1;
-        for (int x0 = 0; x0 < size; x0 += b.w) {
-          for (int l = 0; l < 16; ++l) {
-            float o[3], d[3];
-            cam.ray(x0 + l % b.w, by * b.h + l / b.w, o, d);
-            rh.ray.org_x[l] = o[0], rh.ray.org_y[l] = o[1], rh.ray.org_z[l] = o[2];
-            rh.ray.dir_x[l] = d[0], rh.ray.dir_y[l] = d[1], rh.ray.dir_z[l] = d[2];
-            rh.ray.tnear[l] = 0;
-            rh.ray.tfar[l] = std::numeric_limits<float>::infinity();
-            rh.ray.mask[l] = ~0u;
-            rh.ray.time[l] = 0;
-            rh.ray.flags[l] = 0;
-            rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
-          }
-          rtcIntersect16(valid, sc, &ctx, &rh);
+      return [&, b](std::vector<float> &out) {
+        overRows(size / b.h, threads, [&](int by) {
+          RTCIntersectContext ctx;
+          rtcInitIntersectContext(&ctx);
+          alignas(64) int valid[16];
+          alignas(64) RTCRayHit16 rh;
           for (int l = 0; l < 16; ++l)
-            te[static_cast<size_t>(by * b.h + l / b.w) * size + x0 + l % b.w] =
-                rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity()
-                                                            : rh.ray.tfar[l];
-        }
-      });
-      return rays / packetS / 1e6;
+            valid[l] = -1;
+          for (int x0 = 0; x0 < size; x0 += b.w) {
+            for (int l = 0; l < 16; ++l) {
+              float o[3], d[3];
+              cam.ray(x0 + l % b.w, by * b.h + l / b.w, o, d);
+              rh.ray.org_x[l] = o[0], rh.ray.org_y[l] = o[1], rh.ray.org_z[l] = o[2];
+              rh.ray.dir_x[l] = d[0], rh.ray.dir_y[l] = d[1], rh.ray.dir_z[l] = d[2];
+              rh.ray.tnear[l] = 0;
+              rh.ray.tfar[l] = std::numeric_limits<float>::infinity();
+              rh.ray.mask[l] = ~0u;
+              rh.ray.time[l] = 0;
+              rh.ray.flags[l] = 0;
+              rh.hit.geomID[l] = RTC_INVALID_GEOMETRY_ID;
+            }
+            rtcIntersect16(valid, sc, &ctx, &rh);
+            for (int l = 0; l < 16; ++l)
+              out[static_cast<size_t>(by * b.h + l / b.w) * size + x0 + l % b.w] =
+                  rh.hit.geomID[l] == RTC_INVALID_GEOMETRY_ID ? std::numeric_limits<float>::infinity()
+                                                              : rh.ray.tfar[l];
+          }
+        });
+      };
     };
     if (size % 16 == 0) {
-      const double rowRate = packets16(Block{16, 1});
-      const size_t rowDisagree = disagreements();
-      const double rate = packets16(render::packetBlock(16));
-      std::printf(" embree16_mrays_s=%.3f embree16_disagree=%zu embree16_row_mrays_s=%.3f embree16_row_disagree=%zu",
-                  rate, disagreements(), rowRate, rowDisagree);
+      const size_t blocks = add("embree16_", packets16(render::packetBlock(16)));
+      const size_t row = add("embree16_row_", packets16(Block{16, 1}));
+      embreeMethods.push_back(blocks);
+      embreeMethods.push_back(row);
+      reports.push_back([&, blocks, row, disagreements] {
+        std::printf(" embree16_mrays_s=%.3f embree16_disagree=%zu embree16_row_mrays_s=%.3f embree16_row_disagree=%zu",
+                    rate(methods[blocks]), disagreements(methods[blocks]), rate(methods[row]),
+                    disagreements(methods[row]));
+      });
     }
-    std::printf(" rss_all_mib=%.1f", maxRssMiB());
-    rtcReleaseScene(sc);
-    rtcReleaseDevice(dev);
   }
 #else
   if (embree)
     std::printf(" embree=unavailable");
+#endif
+
+  // The rounds: every method once per round, starting one further on each
+  // round, so that none is always first (or second) after another.
+  for (int r = 0; r < rounds; ++r)
+    for (size_t k = 0; k < methods.size(); ++k) {
+      Method &m = methods[(r + k) % methods.size()];
+      auto t0 = Clock::now();
+      m.pass(m.t);
+      m.best = std::min(m.best, seconds(t0, Clock::now()));
+    }
+
+  const Method &in = methods[interpM];
+  const size_t hits = std::count_if(in.t.begin(), in.t.end(), [](float t) { return std::isfinite(t); });
+  std::printf(" trace_s=%.4f mrays_s=%.3f hits=%zu", in.best, rate(in), hits);
+  for (auto &report : reports)
+    report();
+#ifdef CSGC_HAVE_EMBREE
+  if (embree) {
+    double best = 0;
+    for (size_t k : embreeMethods)
+      best = std::max(best, rate(methods[k]));
+    std::printf(" embree_best_mrays_s=%.3f rss_all_mib=%.1f", best, maxRssMiB());
+    rtcReleaseScene(sc);
+    rtcReleaseDevice(dev);
+  }
 #endif
   std::printf(" malloc=%s\n", allocatorName().c_str());
   return 0;

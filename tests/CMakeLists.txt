@@ -30,6 +30,16 @@ foreach(t ${lang_tests})
 endforeach()
 add_subdirectory(openscad)
 
+# The scale benchmark's engines agree on its rays (a check of the benchmark,
+# not a timing: bench/scale_bench.cpp).
+set(scale_embree "")
+if(CSGC_EMBREE3 AND CSGC_EMBREE3_INCLUDE)
+  set(scale_embree --embree)
+endif()
+add_test(NAME bench/scale_agrees
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale_agrees.py
+                 $<TARGET_FILE:csgc_scale_bench_jit> ${PROJECT_SOURCE_DIR}/tools/gen_spheres.py ${scale_embree})
+
 # The REPL: its library in the unit tests, and its transcripts.
 target_link_libraries(csgc_tests PRIVATE csgc_repl)
 add_subdirectory(repl)

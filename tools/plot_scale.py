@@ -23,7 +23,7 @@ def main():
     if jit:
         a.loglog([p[0] for p in jit], [p[1] for p in jit], "^-", label="csgc (exact CSG, JIT: tables from 8 children)")
     a.loglog(n, [r[3] for r in rows], "s--", label="Embree 3 (spheres only)")
-    for col, style, label in ((5, "v-", "csgc JIT, packets of 16 pixels"), (6, "D--", "Embree 3, rtcIntersect16")):
+    for col, style, label in ((5, "v-", "csgc JIT, packets (blocks of pixels)"), (6, "D--", "Embree 3, rtcIntersect16 (4 x 4 pixels)")):
         pts = [(r[0], r[col]) for r in rows if len(r) > col and r[col] is not None]
         if pts:
             a.loglog([p[0] for p in pts], [p[1] for p in pts], style, label=label)

@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # scale_table.sh [BUILD] [THREADS] [OUT.png]: the figures of issue 7.
 # 1. N random spheres (tools/gen_spheres.py), N = 1 .. 1e5: csgc's compile
-#    time (source -> IR with BVHs -> interpreter ready), peak memory and
-#    primary-ray rate against Embree 3 on the same rays (csgc_scale_bench
-#    --embree: 512x512 camera rays framing [-1,1]^3), the interpreter's and,
-#    from csgc_scale_bench_jit --jit, the JIT's phi (its compile time too;
-#    "refused" where the JIT does not take the scene), best of 3 runs each;
-#    then packets as csgc's renderer traces them (blocks of pixels: 4 x 2
-#    for 8 lanes, 4 x 4 for 16): the JIT's phi_packet against Embree's
-#    rtcIntersect16 on 4 x 4 blocks (the benchmarks also print both over
-#    runs of a row, as *_row_*; not in the table). A
-#    Markdown table, and a plot of the curves (tools/plot_scale.py).
+#    time (source -> IR with BVHs -> interpreter ready) and peak memory
+#    (csgc_scale_bench, no LLVM linked in: the best of 3 processes), then
+#    the primary-ray rates of every engine in one process, in the same
+#    minutes (csgc_scale_bench_jit --jit --embree --rounds 5: 512x512
+#    camera rays framing [-1,1]^3, each way of tracing once per round, its
+#    best round): the interpreter's and the JIT's phi (the JIT's compile
+#    time too; "refused" where the JIT does not take the scene) against
+#    Embree 3 on the same rays, one ray at a time; then packets as csgc's
+#    renderer traces them (blocks of pixels: 4 x 2 for 8 lanes, 4 x 4 for
+#    16): the JIT's phi_packet against Embree's rtcIntersect16 on 4 x 4
+#    blocks and Embree's best of its three ways (the benchmark also prints
+#    both over runs of a row, as *_row_*). A Markdown table, and a plot of
+#    the curves (tools/plot_scale.py).
 # 2. OpenSCAD's Menger sponge (example024, level 3) and the next level
 #    (-D n=4): leaves, front-end time and `csgc render --optimized --stats`
 #    trace time (of the -O3 code, its compile left out) at
@@ -26,45 +29,31 @@ py=/usr/bin/python3
 "$py" "$here/tools/gen_spheres.py" --all "$work"
 
 field() { sed -n "s/.* $1=\\([^ ]*\\).*/\\1/p"; }
-echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing | JIT packets Mrays/s | Embree 16-ray packets Mrays/s | packets JIT/Embree | JIT packet t differing |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing | JIT packets Mrays/s | Embree 16-ray packets Mrays/s | Embree's best Mrays/s | JIT packets/Embree's best | JIT packet t differing |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 : >"$work/curve.txt"
 for n in 1 10 100 1000 10000 100000; do
-  best="" bestJit="" bestPacket="" bestE16=""
-  for run in 1 2 3; do
-    line=$("$build/bench/csgc_scale_bench" "$work/spheres_$n.csg" --embree --threads "$threads")
-    line="$line $("$build/bench/csgc_scale_bench_jit" "$work/spheres_$n.csg" --jit --threads "$threads" 2>/dev/null |
-      grep -o 'jit[_=][^ ]*' | tr '\n' ' ')"
-    rate=$(field mrays_s <<<" $line")
-    if [ -z "$best" ] || awk -v a="$rate" -v b="$(field mrays_s <<<" $best")" 'BEGIN { exit !(a > b) }'; then
+  best=""
+  for run in 1 2 3; do # compile time and memory: the interpreter's process
+    line=$("$build/bench/csgc_scale_bench" "$work/spheres_$n.csg" --threads "$threads" --rounds 1)
+    if [ -z "$best" ] || awk -v a="$(field compile_s <<<" $line")" -v b="$(field compile_s <<<" $best")" 'BEGIN { exit !(a < b) }'; then
       best=$line
     fi
-    jr=$(field jit_mrays_s <<<" $line")
-    if [ -n "$jr" ] && { [ -z "$bestJit" ] || awk -v a="$jr" -v b="$(field jit_mrays_s <<<" $bestJit")" 'BEGIN { exit !(a > b) }'; }; then
-      bestJit=$line
-    fi
-    pr=$(field jit_packet_mrays_s <<<" $line")
-    if [ -n "$pr" ] && { [ -z "$bestPacket" ] || awk -v a="$pr" -v b="$(field jit_packet_mrays_s <<<" $bestPacket")" 'BEGIN { exit !(a > b) }'; }; then
-      bestPacket=$line
-    fi
-    er=$(field embree16_mrays_s <<<" $line")
-    if [ -n "$er" ] && { [ -z "$bestE16" ] || awk -v a="$er" -v b="$(field embree16_mrays_s <<<" $bestE16")" 'BEGIN { exit !(a > b) }'; }; then
-      bestE16=$line
-    fi
   done
-  pr=$(field jit_packet_mrays_s <<<" $bestPacket"); pd=$(field jit_packet_differ <<<" $bestPacket")
-  er=$(field embree16_mrays_s <<<" $bestE16")
-  pr=${pr:--} pd=${pd:--} er=${er:--}
-  pe=$(awk -v a="$pr" -v b="$er" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%.2f", a / b }')
-  c=$(field compile_s <<<" $best"); m=$(field rss_mib <<<" $best"); r=$(field mrays_s <<<" $best")
-  e=$(field embree_mrays_s <<<" $best"); d=$(field disagree <<<" $best")
-  if [ -n "$bestJit" ]; then
-    jc=$(field jit_compile_s <<<" $bestJit"); jr=$(field jit_mrays_s <<<" $bestJit"); jd=$(field jit_differ <<<" $bestJit")
-  else
+  c=$(field compile_s <<<" $best"); m=$(field rss_mib <<<" $best")
+  # Every engine's rays in one process, the same minutes.
+  all=" $("$build/bench/csgc_scale_bench_jit" "$work/spheres_$n.csg" --jit --embree --threads "$threads" --rounds 5 2>/dev/null)"
+  get() { local v; v=$(field "$1" <<<"$all"); echo "${v:--}"; }
+  r=$(get mrays_s) e=$(get embree_mrays_s) d=$(get disagree)
+  if grep -q ' jit=refused' <<<"$all"; then
     jc=refused jr=- jd=-
+  else
+    jc=$(get jit_compile_s) jr=$(get jit_mrays_s) jd=$(get jit_differ)
   fi
+  pr=$(get jit_packet_mrays_s) pd=$(get jit_packet_differ) er=$(get embree16_mrays_s) eb=$(get embree_best_mrays_s)
+  ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%.2f", a / b }'; }
   top=$(awk -v a="$r" -v b="$jr" 'BEGIN { print (b != "-" && b + 0 > a + 0) ? b : a }')
-  echo "| $n | $c | $m | $r | $jc | $jr | $e | $(awk -v a="$top" -v b="$e" 'BEGIN { printf "%.2f", a / b }') | $d | $jd | $pr | $er | $pe | $pd |"
+  echo "| $n | $c | $m | $r | $jc | $jr | $e | $(ratio "$top" "$e") | $d | $jd | $pr | $er | $eb | $(ratio "$pr" "$eb") | $pd |"
   echo "$n $c $r $e $jr $pr $er" >>"$work/curve.txt"
 done
 echo
