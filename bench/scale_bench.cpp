@@ -199,7 +199,7 @@ int main(int argc, char **argv) {
   if (withJit) {
     auto j0 = Clock::now();
     std::string jitError;
-    jit = jit::compileScene(*comp.scene, {}, &jitError);
+    jit = jit::compileScene(comp.scene, {}, &jitError);
     if (jit) { // phi f32 compiles on its first call: make that call here
       const float o[3] = {0, 0, 5}, d[3] = {0, 0, -1};
       jit->table().phi_f32(jit->table().self, o, d, 0.0f);

@@ -213,7 +213,7 @@ Command addQuery(CLI::App &app) {
     parseEngine(a->engine, &kind);
     BackendUse use;
     use.tiered = true; // the first answers from -O0 code, the rest from -O3 once it is ready
-    auto backend = makeBackend(*c->scene, kind, use);
+    auto backend = makeBackend(c->scene, kind, use);
     if (a->precision == "f32")
       return runQueries(Engine<float>{backend->table()}, *a);
     return runQueries(Engine<double>{backend->table()}, *a);

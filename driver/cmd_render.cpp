@@ -78,7 +78,7 @@ Command addRender(CLI::App &app) {
     // code once the render has spent as long in it as its compile is
     // expected to take (jit::JitOptions::tiered).
     use.tiered = !a->optimized;
-    auto backend = makeBackend(*c->scene, kind, use);
+    auto backend = makeBackend(c->scene, kind, use);
     warmUpForRender(backend->table(), opt);
     if (!render::validateOutputs(opt, &error)) {
       std::fprintf(stderr, "csgc: error: %s\n", error.c_str());

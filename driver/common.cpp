@@ -50,8 +50,8 @@ bool parseEngine(const std::string &name, EngineKind *out) {
 // compile time grows with their count (a 221-leaf scene took about 100 s
 // under load) while the interpreter's BVH keeps large unions cheap per ray;
 // past this many unrolled leaves it wins overall.
-std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, const BackendUse &use) {
-  const size_t unrolled = kind == EngineKind::Jit ? jit::unrolledLeaves(scene) : 0;
+std::unique_ptr<Backend> makeBackend(std::shared_ptr<const ir::Scene> scene, EngineKind kind, const BackendUse &use) {
+  const size_t unrolled = kind == EngineKind::Jit ? jit::unrolledLeaves(*scene) : 0;
   if (kind == EngineKind::Jit && unrolled > use.maxJitLeaves) {
     std::fprintf(stderr,
                  "csgc: note: %zu leaves outside tables is more than the JIT compiles quickly (%zu); using "
@@ -69,7 +69,7 @@ std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, co
       return jit;
     std::fprintf(stderr, "csgc: note: the JIT failed (%s); using the interpreter\n", error.c_str());
   }
-  return makeInterpreterBackend(scene);
+  return makeInterpreterBackend(*scene);
 }
 
 } // namespace csgc::driver

@@ -43,7 +43,7 @@ struct BackendUse {
   int packetsAhead = 0;
   bool tiered = false; // jit::JitOptions::tiered
 };
-std::unique_ptr<Backend> makeBackend(const ir::Scene &scene, EngineKind kind, const BackendUse &use = {});
+std::unique_ptr<Backend> makeBackend(std::shared_ptr<const ir::Scene> scene, EngineKind kind, const BackendUse &use = {});
 
 bool stderrIsTerminal();
 

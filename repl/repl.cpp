@@ -283,7 +283,7 @@ void Repl::startJit() {
   jitJob_ = std::async(std::launch::async, [c = compiled_, jo] {
     JitResult r;
     auto start = Clock::now();
-    r.backend = jit::compileScene(*c->scene, jo, &r.error);
+    r.backend = jit::compileScene(c->scene, jo, &r.error); // (shares the scene)
     r.ms = msSince(start);
     return r;
   });

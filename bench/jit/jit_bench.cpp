@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -26,10 +27,10 @@ namespace {
 
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-std::optional<ir::Scene> load(const std::string &path, std::string *error) {
+std::shared_ptr<ir::Scene> load(const std::string &path, std::string *error) {
   SourcePtr src = readSourceFile(path, error);
   if (!src)
-    return std::nullopt;
+    return nullptr;
   Compilation c(src);
   compileSource(c);
   if (!c.scene)
@@ -50,7 +51,7 @@ int main(int argc, char **argv) {
     options.optLevel = std::atoi(argv[3]);
   std::string error;
   auto t0 = Clock::now();
-  std::optional<ir::Scene> scene = load(argv[1], &error);
+  std::shared_ptr<ir::Scene> scene = load(argv[1], &error);
   if (!scene) {
     std::fprintf(stderr, "csgc_jit_bench: %s\n", error.c_str());
     return 1;
@@ -64,8 +65,8 @@ int main(int argc, char **argv) {
     for (int i = 0; i < runs; ++i) {
       keep.reset();
       auto a = Clock::now();
-      std::optional<ir::Scene> again = load(argv[1], &error);
-      keep = jit::compileScene(*again, o, &error);
+      std::shared_ptr<ir::Scene> again = load(argv[1], &error);
+      keep = jit::compileScene(again, o, &error);
       ms.push_back(1e3 * seconds(a, Clock::now()));
       if (!keep)
         return std::vector<double>{};
@@ -173,7 +174,7 @@ int main(int argc, char **argv) {
   {
     jit::JitOptions o0 = options;
     o0.optLevel = 0;
-    auto quickJit = jit::compileScene(*scene, o0, &error);
+    auto quickJit = jit::compileScene(scene, o0, &error);
     if (quickJit)
       std::printf("phi f64, tier 0 (O0): %.2f Mrays/s\n", scalar64(quickJit->table()) / 1e6);
   }

@@ -593,7 +593,11 @@ private:
     for (size_t i = 0; i < S.nodes.size(); ++i) {
       if (tableKind(S, static_cast<int>(i)) < 0)
         continue;
-      if (f32)
+      if (f32 && opt.tablesF32)
+        emitTable(*opt.tablesF32->at(i), i);
+      else if (!f32 && opt.tablesF64)
+        emitTable(*opt.tablesF64->at(i), i);
+      else if (f32)
         emitTable(buildTable<float>(S, static_cast<int>(i)), i);
       else
         emitTable(buildTable<double>(S, static_cast<int>(i)), i);
@@ -625,24 +629,32 @@ private:
     return -1;
   }
 
-  // The tables as private constants and the kernels::TableUnion over them.
+  // The tables as private constants (or, with opt.externalTables, the large
+  // arrays declared for the JIT to resolve) and the kernels::TableUnion over
+  // them, a constant the code reads its counts and bases from.
   template <class R> void emitTable(const TableData<R> &t, size_t i) {
-    const std::string base = opt.prefix + "_table" + std::to_string(i) + "_" + suffix;
-    auto bytes = [&](const void *p, size_t n, const char *what) -> Constant * {
+    const std::string base = tableSymbol(opt.prefix, i, f32, "");
+    auto bytes = [&](const void *p, size_t n, const char *what, bool large = false) -> Constant * {
       if (n == 0)
         return ConstantPointerNull::get(ptr);
-      Constant *init = ConstantDataArray::get(C, ArrayRef<uint8_t>(static_cast<const uint8_t *>(p), n));
-      auto *g = new GlobalVariable(M, init->getType(), true, GlobalValue::PrivateLinkage, init, base + what);
-      g->setAlignment(Align(64)); // a node's boxes in whole cache lines
+      GlobalVariable *g;
+      if (large && opt.externalTables) {
+        g = new GlobalVariable(M, ArrayType::get(Type::getInt8Ty(C), n), true, GlobalValue::ExternalLinkage,
+                               nullptr, base + what);
+      } else {
+        Constant *init = ConstantDataArray::get(C, ArrayRef<uint8_t>(static_cast<const uint8_t *>(p), n));
+        g = new GlobalVariable(M, init->getType(), true, GlobalValue::PrivateLinkage, init, base + what);
+      }
+      g->setAlignment(Align(64)); // a node's boxes in whole cache lines (TableArray's too)
       return g;
     };
     const bool spheres = t.kind == kernels::kTableSpheres;
     const size_t items = spheres ? t.spheres.size() : t.polys.size();
     Constant *fields[] = {
-        bytes(t.nodes.data(), t.nodes.size() * sizeof(t.nodes[0]), ".nodes"),
-        spheres ? bytes(t.spheres.data(), items * sizeof(t.spheres[0]), ".items")
-                : bytes(t.polys.data(), items * sizeof(t.polys[0]), ".items"),
-        bytes(t.parts.data(), t.parts.size() * sizeof(t.parts[0]), ".parts"),
+        bytes(t.nodes.data(), t.nodes.size() * sizeof(t.nodes[0]), ".nodes", true),
+        spheres ? bytes(t.spheres.data(), items * sizeof(t.spheres[0]), ".items", true)
+                : bytes(t.polys.data(), items * sizeof(t.polys[0]), ".items", true),
+        bytes(t.parts.data(), t.parts.size() * sizeof(t.parts[0]), ".parts", true),
         t.framed ? bytes(&t.frame, sizeof(t.frame), ".frame") : ConstantPointerNull::get(ptr),
         bytes(t.box, sizeof(t.box), ".box"),
         cast<Constant>(int32(t.kind)),

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "compiler/ir/scene_ir.h"
+#include "compiler/jit/tables.h"
 
 #include <llvm/IR/LLVMContext.h>
 #include <llvm/IR/Module.h>
@@ -34,6 +35,14 @@ struct CodegenOptions {
   // compiles each scalar entry and the packet pair in modules of their own,
   // on first use, so a caller pays only for the entry points it calls.
   unsigned entries = 0x1f;
+  // The scene's tables built by the caller (tables.h), or null: the code
+  // generator builds its own. With externalTables their arrays (nodes,
+  // items, parts) are only declared, named by tableSymbol, for the JIT to
+  // resolve to its own copy: a large scene's tables then never pass
+  // through LLVM (constants, code generation, linking) for each module.
+  const SceneTables<float> *tablesF32 = nullptr;
+  const SceneTables<double> *tablesF64 = nullptr;
+  bool externalTables = false;
 };
 
 // Entry point names, shared by the code generator and the JIT's lookups.

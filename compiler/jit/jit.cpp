@@ -168,8 +168,8 @@ enum Entry { kPhi, kHit, kCrossings, kPhiPacket, kHitPacket, kEntryCount };
 
 class JitBackend final : public Backend {
 public:
-  JitBackend(const ir::Scene &scene, const JitOptions &opt, TargetChoice target)
-      : scene_(scene), opt_(opt), target_(std::move(target)), jtmb_(Triple(target_.triple)) {}
+  JitBackend(std::shared_ptr<const ir::Scene> scene, const JitOptions &opt, TargetChoice target)
+      : scene_(std::move(scene)), opt_(opt), target_(std::move(target)), jtmb_(Triple(target_.triple)) {}
 
   ~JitBackend() override {
     if (ahead_.joinable())
@@ -331,8 +331,13 @@ private:
       return tm.takeError();
     (*tm)->setOptLevel(codegenLevel(optLevel));
     auto context = makeContext();
-    CodegenOptions cg = codegenOptions(target_, opt_, "csgc_scene");
+    if (Error err = prepareTables(f32))
+      return err;
+    CodegenOptions cg = codegenOptions(target_, opt_, kPrefix);
     cg.jitThunks = true;
+    cg.tablesF32 = &tablesF32_;
+    cg.tablesF64 = &tablesF64_;
+    cg.externalTables = true;
     // Tier-0 code calls csgc's own compiled table walks (no compile cost);
     // optimized code compiles them from the bitcode, specialized to the
     // scene's tables and the CPU (measured 1.3-1.5x faster).
@@ -341,7 +346,7 @@ private:
     cg.f32 = f32;
     cg.f64 = !f32;
     cg.entries = group;
-    auto m = compileModule(*context, scene_, cg, target_, **tm, optLevel);
+    auto m = compileModule(*context, *scene_, cg, target_, **tm, optLevel);
     if (!m)
       return m.takeError();
     auto object = orc::SimpleCompiler(**tm)(**m);
@@ -370,7 +375,7 @@ private:
 
   void *fallback(Entry e, bool f32) const {
     std::call_once(interpOnce_, [&] {
-      interp_ = makeInterpreterBackend(scene_, target_.widths.f64, target_.widths.f32);
+      interp_ = makeInterpreterBackend(*scene_, target_.widths.f64, target_.widths.f32);
       fallbackSelf_.store(interp_->table().self);
     });
     const csgc_scene &t = interp_->table();
@@ -401,15 +406,15 @@ private:
   void fillTable() {
     csgc_scene &s = table_;
     s.self = this;
-    s.leaf_count = static_cast<int32_t>(scene_.leaves.size());
-    s.max_crossings = scene_.maxCrossings();
+    s.leaf_count = static_cast<int32_t>(scene_->leaves.size());
+    s.max_crossings = scene_->maxCrossings();
     s.packet_width_f64 = target_.widths.f64;
     s.packet_width_f32 = target_.widths.f32;
     for (int i = 0; i < 3; ++i) {
-      s.bounds_lo[i] = static_cast<double>(scene_.bounds.lo[i]);
-      s.bounds_hi[i] = static_cast<double>(scene_.bounds.hi[i]);
+      s.bounds_lo[i] = static_cast<double>(scene_->bounds.lo[i]);
+      s.bounds_hi[i] = static_cast<double>(scene_->bounds.hi[i]);
     }
-    s.extent = static_cast<double>(scene_.extent);
+    s.extent = static_cast<double>(scene_->extent);
     s.phi_f64 = trampoline<kPhi, false, double, const double *, const double *, double>;
     s.hit_f64 = trampoline<kHit, false, int32_t, const double *, const double *, double, csgc_hit_f64 *>;
     s.crossings_f64 = trampoline<kCrossings, false, int32_t, const double *, const double *, double,
@@ -424,7 +429,54 @@ private:
     s.hit_packet_f32 = trampoline<kHitPacket, true, void, const float *, float, float *, int32_t *>;
   }
 
-  ir::Scene scene_;
+  // The scene's tables in each precision (tables.h), built before its first
+  // module and shared by all of them: their large arrays stay here, in this
+  // program's memory, and the modules name them (CodegenOptions::
+  // externalTables), so that neither LLVM nor the linker copies them per
+  // module.
+  Error prepareTables(bool f32) {
+    std::lock_guard<std::mutex> lock(tablesMutex_);
+    if (tablesReady_[f32])
+      return Error::success();
+    orc::SymbolMap arrays;
+    auto define = [&](const auto &tables) {
+      for (size_t i = 0; i < tables.size(); ++i) {
+        if (!tables[i])
+          continue;
+        const auto &t = *tables[i];
+        auto add = [&](const void *p, size_t n, const char *field) {
+          if (n > 0) // (as the code generator: no symbol for an empty array)
+            arrays[jit_->mangleAndIntern(tableSymbol(kPrefix, i, f32, field))] = {orc::ExecutorAddr::fromPtr(p),
+                                                                                JITSymbolFlags::Exported};
+        };
+        add(t.nodes.data(), t.nodes.size(), ".nodes");
+        if (t.kind == kernels::kTableSpheres)
+          add(t.spheres.data(), t.spheres.size(), ".items");
+        else
+          add(t.polys.data(), t.polys.size(), ".items");
+        add(t.parts.data(), t.parts.size(), ".parts");
+      }
+    };
+    if (f32) {
+      tablesF32_ = buildTables<float>(*scene_);
+      define(tablesF32_);
+    } else {
+      tablesF64_ = buildTables<double>(*scene_);
+      define(tablesF64_);
+    }
+    if (!arrays.empty())
+      if (Error err = jit_->getMainJITDylib().define(orc::absoluteSymbols(std::move(arrays))))
+        return err;
+    tablesReady_[f32] = true;
+    return Error::success();
+  }
+
+  static constexpr const char *kPrefix = "csgc_scene"; // the generated functions' names
+  std::shared_ptr<const ir::Scene> scene_;
+  std::mutex tablesMutex_;
+  bool tablesReady_[2] = {false, false};
+  SceneTables<double> tablesF64_;
+  SceneTables<float> tablesF32_;
   JitOptions opt_;
   TargetChoice target_;
   orc::JITTargetMachineBuilder jtmb_;
@@ -472,11 +524,11 @@ int fallbacksUsed(const Backend &backend) {
 
 namespace {
 
-Expected<std::unique_ptr<Backend>> compileSceneImpl(const ir::Scene &scene, const JitOptions &opt) {
+Expected<std::unique_ptr<Backend>> compileSceneImpl(std::shared_ptr<const ir::Scene> scene, const JitOptions &opt) {
   auto t = chooseTarget(opt, true);
   if (!t)
     return t.takeError();
-  auto backend = std::make_unique<JitBackend>(scene, opt, *t);
+  auto backend = std::make_unique<JitBackend>(std::move(scene), opt, *t);
   if (Error e = backend->start())
     return e;
   return std::unique_ptr<Backend>(std::move(backend));
@@ -573,13 +625,18 @@ bool fail(std::string *error, const std::string &msg) {
 
 } // namespace
 
-std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt, std::string *error) {
-  auto backend = compileSceneImpl(scene, opt);
+std::unique_ptr<Backend> compileScene(std::shared_ptr<const ir::Scene> scene, const JitOptions &opt,
+                                      std::string *error) {
+  auto backend = compileSceneImpl(std::move(scene), opt);
   if (!backend) {
     fail(error, message(backend.takeError()));
     return nullptr;
   }
   return std::move(*backend);
+}
+
+std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt, std::string *error) {
+  return compileScene(std::make_shared<const ir::Scene>(scene), opt, error);
 }
 
 PacketWidths packetWidths(const JitOptions &opt, std::string *error) {

@@ -38,9 +38,11 @@ struct JitOptions {
 };
 
 // Compiles the scene; nullptr and *error on failure (host not supported, a
-// bad cpu or triple, an LLVM failure).
-std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt,
-                                          std::string *error);
+// bad cpu or triple, an LLVM failure). The backend compiles its entry points
+// on first use, so it keeps the scene: shared, or a copy of it.
+std::unique_ptr<Backend> compileScene(std::shared_ptr<const ir::Scene> scene, const JitOptions &opt,
+                                      std::string *error);
+std::unique_ptr<Backend> compileScene(const ir::Scene &scene, const JitOptions &opt, std::string *error);
 
 // The leaves the generated code unrolls: all but the children of the large
 // unions it emits as tables in every entry point (tables.h,

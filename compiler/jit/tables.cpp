@@ -132,7 +132,21 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
   return t;
 }
 
+template <class T> SceneTables<T> buildTables(const ir::Scene &scene) {
+  SceneTables<T> all(scene.nodes.size());
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (tableKind(scene, static_cast<int>(i)) >= 0)
+      all[i] = std::make_unique<const TableData<T>>(buildTable<T>(scene, static_cast<int>(i)));
+  return all;
+}
+
+std::string tableSymbol(const std::string &prefix, size_t node, bool f32, const char *field) {
+  return prefix + "_table" + std::to_string(node) + (f32 ? "_f32" : "_f64") + field;
+}
+
 template TableData<float> buildTable<float>(const ir::Scene &, int);
 template TableData<double> buildTable<double>(const ir::Scene &, int);
+template SceneTables<float> buildTables<float>(const ir::Scene &);
+template SceneTables<double> buildTables<double>(const ir::Scene &);
 
 } // namespace csgc::jit

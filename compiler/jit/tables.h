@@ -4,8 +4,10 @@
 // (spheres, or leaves of half-spaces only, none mapped) becomes constant data
 // (runtime/kernels/table_union.h) walked by one kernel, instead of unrolled
 // code: its code and compile time stay the same whatever the number of
-// children. No LLVM header here (the driver asks how many leaves are
-// unrolled).
+// children. Object files carry the data; the JIT builds it once per
+// precision and keeps it in its own memory, which its modules name
+// (SceneTables, tableSymbol). No LLVM header here (the driver asks how many
+// leaves are unrolled).
 #pragma once
 
 #include "compiler/ir/scene_ir.h"
@@ -13,6 +15,9 @@
 #include "runtime/kernels/table_union.h"
 
 #include <cstddef>
+#include <memory>
+#include <new>
+#include <string>
 #include <vector>
 
 namespace csgc::jit {
@@ -31,12 +36,26 @@ constexpr size_t kPacketTableMinItems = 64;
 // table, else -1.
 int tableKind(const ir::Scene &scene, int index);
 
+// Arrays on whole cache lines (as the code generator's constants are), so
+// that a node's boxes load as whole lines wherever the tables live.
+template <class U> struct CacheLineAllocator {
+  using value_type = U;
+  static constexpr std::align_val_t kAlign{64};
+  CacheLineAllocator() = default;
+  template <class V> CacheLineAllocator(const CacheLineAllocator<V> &) {}
+  U *allocate(size_t n) { return static_cast<U *>(::operator new(n * sizeof(U), kAlign)); }
+  void deallocate(U *p, size_t) { ::operator delete(p, kAlign); }
+  template <class V> bool operator==(const CacheLineAllocator<V> &) const { return true; }
+  template <class V> bool operator!=(const CacheLineAllocator<V> &) const { return false; }
+};
+template <class U> using TableArray = std::vector<U, CacheLineAllocator<U>>;
+
 template <class T> struct TableData {
   int32_t kind = kernels::kTableSpheres;
-  std::vector<kernels::TableNode<T>> nodes;
-  std::vector<kernels::TableSphere<T>> spheres; // kind kTableSpheres
-  std::vector<kernels::TablePoly> polys;        // kind kTablePolys
-  std::vector<kernels::TablePart<T>> parts;
+  TableArray<kernels::TableNode<T>> nodes;
+  TableArray<kernels::TableSphere<T>> spheres; // kind kTableSpheres
+  TableArray<kernels::TablePoly> polys;        // kind kTablePolys
+  TableArray<kernels::TablePart<T>> parts;
   bool framed = false;
   kernels::TableFrame<T> frame{};
   T box[6]; // the BVH root's box
@@ -48,5 +67,15 @@ template <class T> struct TableData {
 
 // The tables of node `index` (tableKind(scene, index) >= 0), in T.
 template <class T> TableData<T> buildTable(const ir::Scene &scene, int index);
+
+// Every table of a scene in T, by node (null where the node is no table):
+// what the JIT builds once per precision and keeps in its own memory for all
+// the modules it compiles (CodegenOptions::tablesF32, externalTables).
+template <class T> using SceneTables = std::vector<std::unique_ptr<const TableData<T>>>;
+template <class T> SceneTables<T> buildTables(const ir::Scene &scene);
+
+// The symbol of array `field` (".nodes", ".items" or ".parts") of node
+// `node`'s table in a module of entry points named <prefix>_..._<f32|f64>.
+std::string tableSymbol(const std::string &prefix, size_t node, bool f32, const char *field);
 
 } // namespace csgc::jit

@@ -53,7 +53,7 @@ void compileSource(Compilation &c, StopAfter stop, const CheckOptions &options, 
     if (c.diags.hasErrors())
       return;
   }
-  c.scene = lowerScene(c.checked, LowerOptions{options.openscadFacets});
+  c.scene = std::make_shared<ir::Scene>(lowerScene(c.checked, LowerOptions{options.openscadFacets}));
   if (keep == Keep::SceneOnly)
     c.checked.root.reset();
 }

@@ -13,7 +13,7 @@
 #include "compiler/parse/parser.h" // kMaxSourceBytes
 #include "compiler/source/diagnostics.h"
 
-#include <optional>
+#include <memory>
 #include <string>
 
 namespace csgc {
@@ -28,7 +28,9 @@ struct Compilation {
   DiagnosticSink diags;
   ast::File ast;
   check::CheckedScene checked;
-  std::optional<ir::Scene> scene; // set when there were no errors
+  // Set when there were no errors; shared, so that a backend that compiles
+  // on first use (the JIT) keeps it without a copy.
+  std::shared_ptr<ir::Scene> scene;
 };
 
 enum class StopAfter { Parse, Check, Lower };

@@ -6,10 +6,12 @@
 #include "compiler/interp/interp_backend.h"
 #include "compiler/jit/jit.h"
 #include "compiler/jit/tables.h"
+#include "compiler/pipeline/pipeline.h"
 #include "jit_scenes.h"
 #include "runtime/kernels/kernels.h"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include <chrono>
 #include <cstring>
@@ -974,4 +976,61 @@ TEST_CASE("jit: packets of a root BVH union walk its hierarchy for all lanes, wi
       CHECK(t[0] == Approx(2.0));
     }
   }
+}
+
+TEST_CASE("jit: a backend keeps the scene it shares and its tables past the compilation that made it", "[jit]") {
+  // A union of 125 balls (a table, walked by the packets too) compiled from
+  // source; the backend compiles its entry points on first use, from the
+  // scene it shares with the compilation (no copy) and from tables of its
+  // own, so it must answer after the compilation is gone, in both
+  // precisions, as the interpreter did while it was there.
+  std::string src = "union() {\n";
+  for (int i = 0; i < 125; ++i)
+    src += fmt::format("  translate([{}, {}, {}]) sphere(r = 0.3);\n", i % 5 - 2, i / 5 % 5 - 2, i / 25 - 2);
+  src += "}\n";
+  auto c = std::make_unique<Compilation>(std::make_shared<SourceBuffer>("balls.csg", src));
+  compileSource(*c);
+  REQUIRE(c->scene);
+  REQUIRE(jit::tableKind(*c->scene, c->scene->root) == kernels::kTableSpheres);
+  REQUIRE(c->scene->nodes[c->scene->root].children.size() >= jit::kPacketTableMinItems);
+  std::string error;
+  auto jit = jit::compileScene(std::shared_ptr<const ir::Scene>(c->scene), {}, &error);
+  INFO(error);
+  REQUIRE(jit);
+  auto interp = makeInterpreterBackend(*c->scene);
+  const std::vector<TestRay> rays = randomRays(300, 11);
+  std::vector<double> want64;
+  std::vector<float> want32;
+  for (const TestRay &r : rays) {
+    want64.push_back(interp->table().phi_f64(interp->table().self, r.o, r.d, 0));
+    const float o[3] = {float(r.o[0]), float(r.o[1]), float(r.o[2])}, d[3] = {float(r.d[0]), float(r.d[1]), float(r.d[2])};
+    want32.push_back(interp->table().phi_f32(interp->table().self, o, d, 0));
+  }
+  interp.reset();
+  c.reset(); // the compilation, its AST, solids and the last other owner of the scene
+  const csgc_scene &s = jit->table();
+  int hits = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const TestRay &r = rays[i];
+    const float o[3] = {float(r.o[0]), float(r.o[1]), float(r.o[2])}, d[3] = {float(r.d[0]), float(r.d[1]), float(r.d[2])};
+    CHECK(s.phi_f64(s.self, r.o, r.d, 0) == want64[i]);
+    CHECK(s.phi_f32(s.self, o, d, 0) == want32[i]);
+    hits += std::isfinite(want64[i]);
+  }
+  CHECK(hits > 30);
+  // The packets (f32, their module compiled now): each lane as the scalar answer.
+  const int W = s.packet_width_f32;
+  REQUIRE(W > 0);
+  std::vector<float> packet(6 * W), t(W);
+  for (size_t first = 0; first + W <= rays.size(); first += W) {
+    for (int l = 0; l < W; ++l)
+      for (int k = 0; k < 3; ++k) {
+        packet[k * W + l] = float(rays[first + l].o[k]);
+        packet[(3 + k) * W + l] = float(rays[first + l].d[k]);
+      }
+    s.phi_packet_f32(s.self, packet.data(), 0, t.data());
+    for (int l = 0; l < W; ++l)
+      CHECK(t[l] == want32[first + l]);
+  }
+  CHECK(jit::fallbacksUsed(*jit) == 0);
 }

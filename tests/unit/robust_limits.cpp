@@ -163,7 +163,7 @@ TEST_CASE("robust: every truncation of the examples compiles or reports, never c
       Run r(text.substr(0, cut));
       ++cuts;
       // the pipeline's contract: a scene exactly when there are no errors
-      CHECK(r.c.diags.hasErrors() != r.c.scene.has_value());
+      CHECK(r.c.diags.hasErrors() != (r.c.scene != nullptr));
       failing += r.c.diags.hasErrors();
     }
   }
