@@ -145,7 +145,10 @@ void propagateColor(Solid &s, const Solid *inherited) {
 
 class Checker {
 public:
-  Checker(DiagnosticSink &diags, const CheckOptions &options) : diags_(diags), eval_(diags), options_(options) {}
+  // consume: the AST is the caller's to give up (checkFile's rvalue form),
+  // and each node statement is freed once built (see consumed()).
+  Checker(DiagnosticSink &diags, const CheckOptions &options, bool consume)
+      : diags_(diags), eval_(diags), options_(options), consume_(consume) {}
 
   CheckedScene run(const ast::File &file) {
     Scope top;
@@ -187,6 +190,7 @@ private:
       case ast::Modifier::Background: // checked, but not part of the solid
         ++block.removed;
         buildNode(*stmt, scope);
+        consumed(stmt);
         continue;
       case ast::Modifier::Root:
         if (!rootClaimed_) {
@@ -194,6 +198,7 @@ private:
           rootClaimed_ = true;
           ++block.removed;
           rootOverride_ = buildNode(*stmt, scope);
+          consumed(stmt);
           continue;
         }
         diags_.warning(nodeRange(*stmt), "root modifier '!' is used more than once; only the first is used");
@@ -205,8 +210,20 @@ private:
       ++block.nodes;
       if (SolidPtr s = buildNode(*stmt, scope))
         block.solids.push_back(std::move(s));
+      consumed(stmt);
     }
     return block;
+  }
+
+  // A node statement just built: freed when the AST is ours to consume, so
+  // that the solids built next reuse its memory (a large scene's AST and
+  // solids are the front end's peak) instead of touching fresh pages. Only
+  // node statements: a scope keeps pointers to the assignments, and nothing
+  // keeps one to a node statement once built. (The const_cast is sound:
+  // checkFile(ast::File &&) owns the tree.)
+  void consumed(const ast::StmtPtr &stmt) {
+    if (consume_)
+      const_cast<ast::StmtPtr &>(stmt).reset();
   }
 
   Block buildChildren(const ast::Stmt &stmt, const Scope &scope) {
@@ -766,6 +783,7 @@ private:
   bool rootClaimed_ = false;
   SolidPtr rootOverride_;
   size_t leafCount_ = 0; // leaves built so far, against kMaxLeaves
+  bool consume_;
 };
 
 } // namespace
@@ -775,8 +793,14 @@ private:
 namespace csgc {
 
 check::CheckedScene checkFile(const ast::File &file, DiagnosticSink &diags, const CheckOptions &options) {
-  check::Checker checker(diags, options);
+  check::Checker checker(diags, options, false);
   return checker.run(file);
+}
+
+check::CheckedScene checkFile(ast::File &&file, DiagnosticSink &diags, const CheckOptions &options) {
+  ast::File owned = std::move(file); // its node statements freed as they are built, the rest on return
+  check::Checker checker(diags, options, true);
+  return checker.run(owned);
 }
 
 } // namespace csgc

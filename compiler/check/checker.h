@@ -25,5 +25,8 @@ struct CheckOptions {
 };
 
 check::CheckedScene checkFile(const ast::File &file, DiagnosticSink &diags, const CheckOptions &options = {});
+// The same, consuming the AST: each node statement is freed once checked, so
+// that the solids reuse its memory (a large scene's peak).
+check::CheckedScene checkFile(ast::File &&file, DiagnosticSink &diags, const CheckOptions &options = {});
 
 } // namespace csgc

@@ -53,7 +53,10 @@ Box halfSpaceBox(const Vec3 &n, Real s) {
 
 class Lowering {
 public:
-  Lowering(ir::Scene &scene, const LowerOptions &options) : scene_(scene), options_(options) {}
+  // consume: the tree is the caller's to give up (lowerScene's rvalue
+  // form), and each subtree is freed once lowered.
+  Lowering(ir::Scene &scene, const LowerOptions &options, bool consume)
+      : scene_(scene), options_(options), consume_(consume) {}
 
   // Lowers the implicit union of `solids` under worldFromObject; returns the
   // node index, or -1 for the empty solid.
@@ -61,6 +64,7 @@ public:
     std::vector<int> kids;
     for (const auto &s : solids) {
       int k = lower(*s, m);
+      lowered(s);
       if (k < 0)
         continue;
       // flatten nested unions: one merge instead of two
@@ -93,6 +97,7 @@ public:
       std::vector<int> kids;
       for (const auto &c : s.children) {
         int k = lower(*c, m);
+        lowered(c);
         if (k < 0)
           return -1; // an intersection with an empty child is empty
         kids.push_back(k);
@@ -119,11 +124,13 @@ public:
       if (s.children.empty())
         return -1;
       int first = lower(*s.children[0], m);
+      lowered(s.children[0]);
       if (first < 0)
         return -1;
       std::vector<int> kids{first};
       for (size_t i = 1; i < s.children.size(); ++i) {
         int k = lower(*s.children[i], m);
+        lowered(s.children[i]);
         if (k >= 0)
           kids.push_back(k);
       }
@@ -147,6 +154,15 @@ public:
   }
 
 private:
+  // A subtree just lowered: freed when the tree is ours to consume, so that
+  // the IR's allocations that follow reuse its memory (a large scene's
+  // solids are much of the front end's peak) instead of touching fresh pages.
+  // (The const_cast is sound: lowerScene(CheckedScene &&) owns the tree.)
+  void lowered(const check::SolidPtr &s) {
+    if (consume_)
+      const_cast<check::SolidPtr &>(s).reset();
+  }
+
   // Many subtracted children (a sponge: a cube minus a union of bars) become
   // one flattened union node, so that it gets a BVH like any large union.
   int groupSubtracted(const std::vector<int> &kids) {
@@ -356,6 +372,7 @@ private:
 
   ir::Scene &scene_;
   const LowerOptions &options_;
+  bool consume_;
 };
 
 // The size tolerances and error figures are relative to: the diagonal of the
@@ -400,30 +417,43 @@ int compact(ir::Scene &scene, int root) {
   return renumber[root];
 }
 
-// How many solids and leaves the tree holds: lowering makes at most one node
-// per solid, so the scene's arrays are sized once (a large scene would
-// otherwise copy them many times as they grow).
-void countSolids(const check::Solid &s, size_t &solids, size_t &leaves) {
-  ++solids;
-  if (s.children.empty() && s.kind != SolidKind::Union && s.kind != SolidKind::Transform &&
-      s.kind != SolidKind::Intersection && s.kind != SolidKind::Difference)
-    ++leaves;
+// At most how many nodes lowering makes from the tree, and its leaves, so
+// that the scene's arrays are sized once (a large scene would otherwise copy
+// them many times as they grow), and no larger than that (a translated
+// sphere is two solids but one node): a leaf makes one node, a union or
+// transform one when it has two children or more or its one child is a
+// union or transform (whose children it takes up), an intersection one, a
+// difference two (its subtracted children grouped).
+void countSolids(const check::Solid &s, size_t &nodes, size_t &leaves) {
+  auto isUnion = [](const check::Solid &c) { return c.kind == SolidKind::Union || c.kind == SolidKind::Transform; };
+  switch (s.kind) {
+  case SolidKind::Union:
+  case SolidKind::Transform:
+    nodes += s.children.size() >= 2 || (s.children.size() == 1 && isUnion(*s.children[0]));
+    break;
+  case SolidKind::Intersection:
+    ++nodes;
+    break;
+  case SolidKind::Difference:
+    nodes += 2;
+    break;
+  default:
+    ++nodes, ++leaves;
+  }
   for (const auto &c : s.children)
-    countSolids(*c, solids, leaves);
+    countSolids(*c, nodes, leaves);
 }
 
-} // namespace
-
-ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &options) {
+ir::Scene lowerTree(const check::CheckedScene &checked, const LowerOptions &options, bool consume) {
   ir::Scene scene;
   scene.name = checked.source ? checked.source->name() : "<scene>";
   if (checked.root) {
-    size_t solids = 0, leaves = 0;
-    countSolids(*checked.root, solids, leaves);
-    scene.nodes.reserve(solids + 1);
+    size_t nodes = 0, leaves = 0;
+    countSolids(*checked.root, nodes, leaves);
+    scene.nodes.reserve(nodes + 1);
     scene.leaves.reserve(leaves);
   }
-  Lowering lowering(scene, options);
+  Lowering lowering(scene, options, consume);
   int root = checked.root ? lowering.lowerUnion(checked.root->children, ir::identityAffine()) : -1;
   if (root < 0) {
     ir::Node empty;
@@ -439,6 +469,17 @@ ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &opt
   scene.maxSpans = scene.nodes[root].maxSpans;
   scene.extent = sceneExtent(scene);
   return scene;
+}
+
+} // namespace
+
+ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &options) {
+  return lowerTree(checked, options, false);
+}
+
+ir::Scene lowerScene(check::CheckedScene &&checked, const LowerOptions &options) {
+  check::CheckedScene owned = std::move(checked); // freed as it is lowered, and the rest on return
+  return lowerTree(owned, options, true);
 }
 
 } // namespace csgc

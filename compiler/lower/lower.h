@@ -17,5 +17,8 @@ struct LowerOptions {
 };
 
 ir::Scene lowerScene(const check::CheckedScene &checked, const LowerOptions &options = {});
+// The same, consuming the tree: each subtree is freed once lowered, so that
+// the scene's allocations reuse its memory (a large scene's peak).
+ir::Scene lowerScene(check::CheckedScene &&checked, const LowerOptions &options = {});
 
 } // namespace csgc

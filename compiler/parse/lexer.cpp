@@ -1,6 +1,7 @@
 // lexer.cpp: the hand-written scanner for grammar/csg.ebnf's lexical rules.
 #include "compiler/parse/lexer.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -211,9 +212,14 @@ Token Lexer::lexNumber(uint32_t begin) {
     diags_.error(t.range, "expected digits in the exponent of number literal");
     return t;
   }
-  // strtod needs a terminated string; literals are short.
-  const std::string spelling(t.text);
-  t.number = std::strtod(spelling.c_str(), nullptr);
+  // from_chars: correctly rounded, as strtod is, without a copy or the
+  // locale; out of range (either way) is left to strtod, which tells an
+  // overflow (infinity) from an underflow (zero or a subnormal).
+  const auto [end, ec] = std::from_chars(t.text.data(), t.text.data() + t.text.size(), t.number);
+  if (ec != std::errc() || end != t.text.data() + t.text.size()) {
+    const std::string spelling(t.text);
+    t.number = std::strtod(spelling.c_str(), nullptr);
+  }
   if (std::isinf(t.number)) {
     diags_.error(t.range, "number literal out of range");
     t.number = 0; // keep later stages away from the infinity

@@ -43,19 +43,20 @@ void compileSource(Compilation &c, StopAfter stop, const CheckOptions &options, 
   c.ast = parse(c.source, c.diags);
   if (c.diags.hasErrors() || stop == StopAfter::Parse)
     return;
-  c.checked = checkFile(c.ast, c.diags, options);
+  // Keeping the scene only, each tree is consumed by the pass that reads it:
+  // its parts freed as they are done with, so the next tree reuses their
+  // memory.
+  const bool consume = keep == Keep::SceneOnly && stop == StopAfter::Lower;
+  c.checked = consume ? checkFile(std::move(c.ast), c.diags, options) : checkFile(c.ast, c.diags, options);
   if (c.diags.hasErrors() || stop == StopAfter::Check)
     return;
-  if (keep == Keep::SceneOnly)
-    c.ast = ast::File{};
   if (options.openscadFacets) {
     facets::checkFacets(c.checked, c.diags);
     if (c.diags.hasErrors())
       return;
   }
-  c.scene = std::make_shared<ir::Scene>(lowerScene(c.checked, LowerOptions{options.openscadFacets}));
-  if (keep == Keep::SceneOnly)
-    c.checked.root.reset();
+  const LowerOptions lower{options.openscadFacets};
+  c.scene = std::make_shared<ir::Scene>(consume ? lowerScene(std::move(c.checked), lower) : lowerScene(c.checked, lower));
 }
 
 } // namespace csgc

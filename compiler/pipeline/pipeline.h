@@ -35,9 +35,11 @@ struct Compilation {
 
 enum class StopAfter { Parse, Check, Lower };
 // What a full compilation keeps besides the scene: every tree (the REPL and
-// the tests read the AST and the solids), or the scene only, each tree freed
-// as soon as the next pass is done with it (a large scene's IR then reuses
-// its AST's memory instead of touching fresh pages).
+// the tests read the AST and the solids), or the scene only, each tree
+// consumed by the pass that reads it (the checker frees each node statement
+// once built, the lowering each solid once lowered), so that a large
+// scene's solids reuse its AST's memory and its IR its solids' instead of
+// touching fresh pages.
 enum class Keep { AllTrees, SceneOnly };
 
 // Runs the passes in order, stopping at the first pass that reports errors.

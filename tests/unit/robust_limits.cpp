@@ -173,12 +173,17 @@ TEST_CASE("robust: every truncation of the examples compiles or reports, never c
 }
 
 TEST_CASE("limits: a compilation that keeps only the scene gives the same scene", "[limits]") {
-  // Keep::SceneOnly frees the AST after checking and the solids after lowering.
-  std::string text = "color(\"red\") difference() {\n  cube(2, center = true);\n  union() {\n";
+  // Keep::SceneOnly consumes each tree as it goes: the checker frees every
+  // node statement once built (the assignments stay: scopes point to them,
+  // so the constants here are used after nodes around them are gone), the
+  // lowering every solid once lowered.
+  std::string text = "s = 0.15;\ncolor(\"red\") difference() {\n  cube(2, center = true);\n  union() {\n"
+                     "    k = s * 2;\n";
   for (int i = 0; i < 40; ++i)
     text += "    translate([" + std::to_string(i % 5 * 0.3 - 0.6) + ", " + std::to_string(i / 5 * 0.2 - 0.7) +
-            ", 1]) sphere(r = 0.15);\n";
-  text += "  }\n}\nrotate([30, 0, 0]) cylinder(h = 3, r1 = 1, r2 = 0.5);\n";
+            ", 1]) sphere(r = " + (i % 2 ? "s" : "k / 2") + ");\n";
+  text += "    %cube(k);\n  }\n  h = 3 * s;\n  translate([0, 0, -1]) cube(h, center = true);\n}\n"
+          "rotate([30, 0, 0]) cylinder(h = 3, r1 = 1, r2 = 0.5);\nt = s;\n";
   for (bool facets : {false, true}) {
     CheckOptions options;
     options.openscadFacets = facets;
@@ -189,6 +194,8 @@ TEST_CASE("limits: a compilation that keeps only the scene gives the same scene"
     REQUIRE(all.scene);
     REQUIRE(sceneOnly.scene);
     CHECK(ir::dump(*sceneOnly.scene) == ir::dump(*all.scene));
+    CHECK(sceneOnly.diags.render(false) == all.diags.render(false));
+    CHECK(sceneOnly.scene->leaves.size() == 43);
     CHECK(!all.ast.statements.empty());
     CHECK(all.checked.root);
     CHECK(sceneOnly.ast.statements.empty());
