@@ -213,7 +213,7 @@ std::optional<Value> Evaluator::evalNumber(const ast::Expr &expr) {
   // Re-read the literal in extended precision: Expr::number is only a double.
   Real x = expr.number;
   if (!expr.text.empty())
-    x = std::strtold(expr.text.c_str(), nullptr);
+    x = parseDecimal(expr.text);
   if (!allFinite(Value::fromNumber(x, expr.range))) {
     diags_.error(expr.range, "number is too large to represent");
     return std::nullopt;

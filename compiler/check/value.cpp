@@ -1,10 +1,13 @@
 // value.cpp: describing, printing and comparing values.
 #include "compiler/check/value.h"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <string>
 
 namespace csgc::check {
 
@@ -71,6 +74,64 @@ std::string describeForVector(const Value &v) {
   if (v.isNumberVector() && !v.items.empty())
     return std::to_string(v.items.size());
   return describe(v);
+}
+
+Real parseDecimal(std::string_view s) {
+  // 10^k for k <= 27 is exact in a 64-bit significand (5^27 < 2^64).
+  static const std::array<Real, 28> kPow10 = [] {
+    std::array<Real, 28> p{};
+    p[0] = 1;
+    for (size_t k = 1; k < p.size(); ++k)
+      p[k] = p[k - 1] * 10;
+    return p;
+  }();
+  uint64_t m = 0;
+  int digits = 0, scale = 0; // significant digits kept; the power of ten they are off by
+  size_t i = 0;
+  bool any = false, point = false;
+  for (; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == '.' && !point) {
+      point = true;
+      continue;
+    }
+    if (c < '0' || c > '9')
+      break;
+    any = true;
+    if (digits == 0 && c == '0') { // a leading zero
+      scale -= point;
+      continue;
+    }
+    if (digits == 19)
+      return std::strtold(std::string(s).c_str(), nullptr);
+    m = m * 10 + static_cast<uint64_t>(c - '0');
+    ++digits;
+    scale -= point;
+  }
+  if (!any)
+    return std::strtold(std::string(s).c_str(), nullptr);
+  if (i < s.size()) { // the exponent
+    if (s[i] != 'e' && s[i] != 'E')
+      return std::strtold(std::string(s).c_str(), nullptr);
+    ++i;
+    bool negative = false;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-'))
+      negative = s[i++] == '-';
+    int e = 0;
+    size_t first = i;
+    for (; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i)
+      if ((e = e * 10 + (s[i] - '0')) > 100000)
+        return std::strtold(std::string(s).c_str(), nullptr);
+    if (i == first || i != s.size())
+      return std::strtold(std::string(s).c_str(), nullptr);
+    scale += negative ? -e : e;
+  }
+  if (m == 0)
+    return 0;
+  if (scale < -27 || scale > 27)
+    return std::strtold(std::string(s).c_str(), nullptr);
+  const Real x = static_cast<Real>(m); // exact: m < 10^19 < 2^64
+  return scale >= 0 ? x * kPow10[scale] : x / kPow10[-scale];
 }
 
 std::string formatNumber(Real x) {

@@ -10,6 +10,7 @@
 #include "compiler/source/source.h"
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace csgc::check {
@@ -46,6 +47,10 @@ std::string describeForVector(const Value &v);
 std::string formatValue(const Value &v);
 // The shortest decimal spelling that reads back as the same double.
 std::string formatNumber(Real x);
+// A decimal literal's value in Real, correctly rounded (strtold's): exactly
+// when it has at most 19 significant digits and a power of ten of at most
+// 27 scales them (one rounding of exact operands), else through strtold.
+Real parseDecimal(std::string_view spelling);
 
 // OpenSCAD's truthiness: false, 0, undef, "" and [] are false.
 bool truthy(const Value &v);

@@ -2,10 +2,16 @@
 #include "check_support.h"
 
 #include "compiler/check/builtins.h"
+#include "compiler/check/value.h"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
 
 using csgc::check::Real;
 using csgc::checktest::checkMessages;
@@ -145,4 +151,37 @@ TEST_CASE("check: long chains of constants are bounded", "[check]") {
   std::string deep = checkMessages(chain(5000));
   CHECK(deep.find("error: constants refer to each other too deeply (more than 1000 levels)") != std::string::npos);
   CHECK(std::count(deep.begin(), deep.end(), '\n') == 1);
+}
+
+TEST_CASE("check: a literal's extended value is strtold's, bit for bit", "[check]") {
+  // parseDecimal's exact path (up to 19 significant digits, powers of ten
+  // up to 27) and its strtold fallback must give strtold's correctly
+  // rounded long double for every spelling: random ones as exports write
+  // them, and the paths' edges.
+  std::vector<std::string> spellings = {"0",        "0.0",      "000.000e5", "1",         "10",
+                                        "0.1",      ".5",       "5.",        "1e27",      "1e28",
+                                        "1e-27",    "1e-28",    "9999999999999999999", "10000000000000000000",
+                                        "18446744073709551615", "0.0000000000000000000000000001234",
+                                        "1234567890123456789e-27", "1234567890123456789e-28", "7e4931", "1e5000",
+                                        "1e-5000",  "3.3621e-4932", "1.000000000000000000000000001"};
+  std::mt19937_64 rng(3);
+  for (int i = 0; i < 5000; ++i) {
+    std::string d;
+    const int digits = 1 + static_cast<int>(rng() % 22), point = static_cast<int>(rng() % (digits + 1));
+    for (int k = 0; k < digits; ++k) {
+      if (k == point)
+        d += '.';
+      d += static_cast<char>('0' + rng() % (k == 0 && rng() % 3 == 0 ? 1 : 10));
+    }
+    if (rng() % 3 == 0)
+      d += (rng() % 2 ? "e" : "E") + std::string(rng() % 2 ? "-" : (rng() % 2 ? "+" : "")) +
+           std::to_string(rng() % 40);
+    spellings.push_back(d);
+  }
+  for (const std::string &s : spellings) {
+    INFO(s);
+    const Real want = std::strtold(s.c_str(), nullptr), got = csgc::check::parseDecimal(s);
+    CHECK((got == want || (std::isnan(got) && std::isnan(want))));
+    CHECK(std::signbit(got) == std::signbit(want));
+  }
 }
