@@ -3,13 +3,13 @@
 
 #include "compiler/check/builtins.h"
 #include "compiler/check/value.h"
+#include "decimal_spellings.h"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -164,20 +164,8 @@ TEST_CASE("check: a literal's extended value is strtold's, bit for bit", "[check
                                         "18446744073709551615", "0.0000000000000000000000000001234",
                                         "1234567890123456789e-27", "1234567890123456789e-28", "7e4931", "1e5000",
                                         "1e-5000",  "3.3621e-4932", "1.000000000000000000000000001"};
-  std::mt19937_64 rng(3);
-  for (int i = 0; i < 5000; ++i) {
-    std::string d;
-    const int digits = 1 + static_cast<int>(rng() % 22), point = static_cast<int>(rng() % (digits + 1));
-    for (int k = 0; k < digits; ++k) {
-      if (k == point)
-        d += '.';
-      d += static_cast<char>('0' + rng() % (k == 0 && rng() % 3 == 0 ? 1 : 10));
-    }
-    if (rng() % 3 == 0)
-      d += (rng() % 2 ? "e" : "E") + std::string(rng() % 2 ? "-" : (rng() % 2 ? "+" : "")) +
-           std::to_string(rng() % 40);
-    spellings.push_back(d);
-  }
+  for (std::string &d : csgc::test::randomDecimals(3, 5000, 22, 3, 40))
+    spellings.push_back(std::move(d));
   for (const std::string &s : spellings) {
     INFO(s);
     const Real want = std::strtold(s.c_str(), nullptr), got = csgc::check::parseDecimal(s);

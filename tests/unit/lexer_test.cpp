@@ -1,12 +1,12 @@
 // Lexer: token kinds, spellings, positions and lexical errors.
 #include "compiler/parse/lexer.h"
+#include "decimal_spellings.h"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -78,22 +78,11 @@ TEST_CASE("lexer: a number's value is strtod's, bit for bit", "[lexer]") {
   // Random spellings as exports write them (digits, a point, an exponent),
   // halfway cases, the ends of the range and the underflow to zero: the
   // lexer's value must be the correctly rounded double, as strtod gives it.
-  std::mt19937_64 rng(7);
   std::vector<std::string> spellings = {"0.1", "1e-400", "2.2250738585072011e-308", "4.9e-324", "2e-324",
                                         "1.7976931348623157e308", "9007199254740993", "0.30000000000000004441",
                                         "123456789012345678901234567890", ".000000000000000000001"};
-  for (int i = 0; i < 3000; ++i) {
-    std::string d;
-    const int digits = 1 + static_cast<int>(rng() % 20), point = static_cast<int>(rng() % (digits + 1));
-    for (int k = 0; k < digits; ++k) {
-      if (k == point)
-        d += '.';
-      d += static_cast<char>('0' + rng() % 10);
-    }
-    if (rng() % 2)
-      d += (rng() % 2 ? "e" : "E") + std::string(rng() % 2 ? "-" : "") + std::to_string(rng() % 330);
-    spellings.push_back(d);
-  }
+  for (std::string &d : test::randomDecimals(7, 3000, 20, 2, 330))
+    spellings.push_back(std::move(d));
   std::string text;
   for (const std::string &sp : spellings)
     text += sp + " ";
