@@ -335,8 +335,10 @@ private:
       return err;
     CodegenOptions cg = codegenOptions(target_, opt_, kPrefix);
     cg.jitThunks = true;
-    cg.tablesF32 = &tablesF32_;
-    cg.tablesF64 = &tablesF64_;
+    if (f32) // (the module is of one precision: only its tables, which prepareTables built)
+      cg.tablesF32 = &tablesF32_;
+    else
+      cg.tablesF64 = &tablesF64_;
     cg.externalTables = true;
     // Tier-0 code calls csgc's own compiled table walks (no compile cost);
     // optimized code compiles them from the bitcode, specialized to the

@@ -424,7 +424,7 @@ int compact(ir::Scene &scene, int root) {
 // transform one when it has two children or more or its one child is a
 // union or transform (whose children it takes up), an intersection one, a
 // difference two (its subtracted children grouped).
-void countSolids(const check::Solid &s, size_t &nodes, size_t &leaves) {
+void countNodes(const check::Solid &s, size_t &nodes, size_t &leaves) {
   auto isUnion = [](const check::Solid &c) { return c.kind == SolidKind::Union || c.kind == SolidKind::Transform; };
   switch (s.kind) {
   case SolidKind::Union:
@@ -441,7 +441,7 @@ void countSolids(const check::Solid &s, size_t &nodes, size_t &leaves) {
     ++nodes, ++leaves;
   }
   for (const auto &c : s.children)
-    countSolids(*c, nodes, leaves);
+    countNodes(*c, nodes, leaves);
 }
 
 ir::Scene lowerTree(const check::CheckedScene &checked, const LowerOptions &options, bool consume) {
@@ -449,7 +449,7 @@ ir::Scene lowerTree(const check::CheckedScene &checked, const LowerOptions &opti
   scene.name = checked.source ? checked.source->name() : "<scene>";
   if (checked.root) {
     size_t nodes = 0, leaves = 0;
-    countSolids(*checked.root, nodes, leaves);
+    countNodes(*checked.root, nodes, leaves);
     scene.nodes.reserve(nodes + 1);
     scene.leaves.reserve(leaves);
   }
