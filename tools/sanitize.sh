@@ -4,7 +4,8 @@
 # sanitizer report fails the test it happens in. Extra arguments go to ctest
 # (e.g. -E 'openscad/' to leave out the OpenSCAD conformance tests).
 # CSGC_ASAN_TARGETS: the ninja targets to build (default: all; "csgc
-# csgc_tests" is enough for every test but the OpenSCAD ones).
+# csgc_tests csgc_scale_bench_jit" is enough for every test but the OpenSCAD
+# ones; bench/scale_agrees runs the last).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${CSGC_ASAN_BUILD:-build-asan}"
