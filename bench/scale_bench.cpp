@@ -13,9 +13,10 @@
 // which adds some 45 MiB to the max RSS, so csgc_scale_bench reports the
 // interpreter's memory alone), the same rays through the JIT's phi f32 (-O3;
 // its large unions as tables, compiler/jit/tables.h): its compile time (IR
-// -> a callable phi f32) and rate, and on how many rays its t is not the
-// interpreter's bit for bit; or jit=refused (the reason on stderr) when the
-// JIT does not take the scene.
+// -> a callable phi f32; and jit_tiered_compile_s, the same for the tiered
+// JIT that queries, the REPL and the renderer start on) and rate, and on
+// how many rays its t is not the interpreter's bit for bit; or jit=refused
+// (the reason on stderr) when the JIT does not take the scene.
 // Packets, as csgc's renderer traces: the JIT's phi_packet f32 over blocks
 // of W pixels (W its packet width: 4 x 2 pixels for 8, 4 x 4 for 16), and
 // Embree's rtcIntersect16 over blocks of 4 x 4, with the same checks; and
@@ -76,14 +77,28 @@ std::string allocatorName() {
   return std::string("jemalloc/thp:") + thp;
 }
 
+// The camera's rays, computed once before the rounds, so that a timed pass
+// is the tracing (and each way's copying of its rays into its own layout),
+// not the camera's square roots and divisions: at N = 100 those were about
+// a third of a packet pass, which the ray cost's growth with N hid.
 struct Camera {
   int size;
-  void ray(int x, int y, float o[3], float d[3]) const {
+  std::vector<float> rays; // o, then d, per pixel (row by row)
+  explicit Camera(int n) : size(n), rays(6 * static_cast<size_t>(n) * n) {
     const float s = 0.3f; // tan of the half field of view: [-1, 1]^3 fills the frame
-    float u = ((x + 0.5f) / size * 2 - 1) * s, v = ((y + 0.5f) / size * 2 - 1) * s;
-    float len = std::sqrt(u * u + v * v + 1);
-    o[0] = 0, o[1] = 0, o[2] = 5;
-    d[0] = u / len, d[1] = v / len, d[2] = -1 / len;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        float u = ((x + 0.5f) / n * 2 - 1) * s, v = ((y + 0.5f) / n * 2 - 1) * s;
+        float len = std::sqrt(u * u + v * v + 1);
+        float *r = &rays[6 * (static_cast<size_t>(y) * n + x)];
+        r[0] = 0, r[1] = 0, r[2] = 5;
+        r[3] = u / len, r[4] = v / len, r[5] = -1 / len;
+      }
+  }
+  void ray(int x, int y, float o[3], float d[3]) const {
+    const float *r = &rays[6 * (static_cast<size_t>(y) * size + x)];
+    o[0] = r[0], o[1] = r[1], o[2] = r[2];
+    d[0] = r[3], d[1] = r[4], d[2] = r[5];
   }
 };
 
@@ -156,7 +171,7 @@ int main(int argc, char **argv) {
               path.c_str(), comp.scene->leaves.size(), comp.scene->nodes.size(), seconds(c0, c1), seconds(c1, c2),
               seconds(c0, c2), rssCompile, rounds);
 
-  const Camera cam{size};
+  const Camera cam(size);
   const size_t pixels = static_cast<size_t>(size) * size;
   const double rays = double(pixels);
   // The ways of tracing the camera's rays: each fills its own answers (t
@@ -197,8 +212,23 @@ int main(int argc, char **argv) {
 #ifdef CSGC_SCALE_JIT
   std::unique_ptr<Backend> jit;
   if (withJit) {
-    auto j0 = Clock::now();
     std::string jitError;
+    // What a query, the REPL or the renderer waits for (JitOptions::tiered:
+    // -O0 first, the table walks csgc's own copies) before its first ray,
+    // timed alone: that backend is dropped before the -O3 one, the rays'.
+    double tieredSeconds = -1;
+    {
+      jit::JitOptions tiered;
+      tiered.tiered = true;
+      auto t0 = Clock::now();
+      std::unique_ptr<Backend> first = jit::compileScene(comp.scene, tiered, &jitError);
+      if (first) {
+        const float o[3] = {0, 0, 5}, d[3] = {0, 0, -1};
+        first->table().phi_f32(first->table().self, o, d, 0.0f);
+        tieredSeconds = seconds(t0, Clock::now());
+      }
+    }
+    auto j0 = Clock::now();
     jit = jit::compileScene(comp.scene, {}, &jitError);
     if (jit) { // phi f32 compiles on its first call: make that call here
       const float o[3] = {0, 0, 5}, d[3] = {0, 0, -1};
@@ -209,7 +239,7 @@ int main(int argc, char **argv) {
       std::fprintf(stderr, "csgc_scale_bench: the JIT refused the scene: %s\n", jitError.c_str());
       std::printf(" jit=refused");
     } else {
-      std::printf(" jit_compile_s=%.4f", seconds(j0, j1));
+      std::printf(" jit_compile_s=%.4f jit_tiered_compile_s=%.4f", seconds(j0, j1), tieredSeconds);
       const csgc_scene *tab = &jit->table();
       const size_t one =
           add("jit_", oneRay([tab](const float *o, const float *d) { return tab->phi_f32(tab->self, o, d, 0.0f); }));

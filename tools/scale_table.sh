@@ -7,7 +7,7 @@
 #    minutes (csgc_scale_bench_jit --jit --embree --rounds 5: 512x512
 #    camera rays framing [-1,1]^3, each way of tracing once per round, its
 #    best round): the interpreter's and the JIT's phi (the JIT's compile
-#    time too; "refused" where the JIT does not take the scene) against
+#    time too, -O3 and tiered; "refused" where the JIT does not take the scene) against
 #    Embree 3 on the same rays, one ray at a time; then packets as csgc's
 #    renderer traces them (blocks of pixels: 4 x 2 for 8 lanes, 4 x 4 for
 #    16): the JIT's phi_packet against Embree's rtcIntersect16 on 4 x 4
@@ -29,8 +29,8 @@ py=/usr/bin/python3
 "$py" "$here/tools/gen_spheres.py" --all "$work"
 
 field() { sed -n "s/.* $1=\\([^ ]*\\).*/\\1/p"; }
-echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing | JIT packets Mrays/s | Embree 16-ray packets Mrays/s | Embree's best Mrays/s | JIT packets/Embree's best | JIT packet t differing |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| N | compile s | max RSS MiB | csgc Mrays/s (interpreter) | JIT compile s (-O3) | tiered | JIT Mrays/s | Embree Mrays/s | best csgc/Embree | hit/miss or t disagreements (Embree) | JIT t differing | JIT packets Mrays/s | Embree 16-ray packets Mrays/s | Embree's best Mrays/s | JIT packets/Embree's best | JIT packet t differing |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 : >"$work/curve.txt"
 for n in 1 10 100 1000 10000 100000; do
   best=""
@@ -46,14 +46,14 @@ for n in 1 10 100 1000 10000 100000; do
   get() { local v; v=$(field "$1" <<<"$all"); echo "${v:--}"; }
   r=$(get mrays_s) e=$(get embree_mrays_s) d=$(get disagree)
   if grep -q ' jit=refused' <<<"$all"; then
-    jc=refused jr=- jd=-
+    jc=refused jt=- jr=- jd=-
   else
-    jc=$(get jit_compile_s) jr=$(get jit_mrays_s) jd=$(get jit_differ)
+    jc=$(get jit_compile_s) jt=$(get jit_tiered_compile_s) jr=$(get jit_mrays_s) jd=$(get jit_differ)
   fi
   pr=$(get jit_packet_mrays_s) pd=$(get jit_packet_differ) er=$(get embree16_mrays_s) eb=$(get embree_best_mrays_s)
   ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "-" || b == "-") print "-"; else printf "%.2f", a / b }'; }
   top=$(awk -v a="$r" -v b="$jr" 'BEGIN { print (b != "-" && b + 0 > a + 0) ? b : a }')
-  echo "| $n | $c | $m | $r | $jc | $jr | $e | $(ratio "$top" "$e") | $d | $jd | $pr | $er | $eb | $(ratio "$pr" "$eb") | $pd |"
+  echo "| $n | $c | $m | $r | $jc | $jt | $jr | $e | $(ratio "$top" "$e") | $d | $jd | $pr | $er | $eb | $(ratio "$pr" "$eb") | $pd |"
   echo "$n $c $r $e $jr $pr $er" >>"$work/curve.txt"
 done
 echo

@@ -23,12 +23,12 @@
 namespace csgc::jit {
 
 // Which unions become tables, by their number of children (chosen by
-// measurement, README "Large scenes"): for the scalar entry points every
-// union with a BVH (8 children or more), whose pruned walk beats the
-// unrolled one at every size; the packet entry points walk the BVH unrolled
-// (box tests over all lanes at once, faster below 64 children) and run the
-// scalar evaluation per lane once a union of kPacketTableMinItems or more is
-// a table, so their code too stays bounded.
+// measurement): for the scalar entry points every union with a BVH (8
+// children or more), whose pruned walk beats the unrolled one at every
+// size; the packet entry points walk the BVH unrolled (box tests over all
+// lanes at once, faster below 64 children) and run the scalar evaluation
+// per lane once a union of kPacketTableMinItems or more is a table, so
+// their code too stays bounded.
 constexpr size_t kTableMinItems = 8;
 constexpr size_t kPacketTableMinItems = 64;
 

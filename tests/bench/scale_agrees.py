@@ -44,13 +44,13 @@ def main():
             rates = ["mrays_s", "jit_mrays_s", "jit_packet_mrays_s", "jit_packet_row_mrays_s"]
             if embree:
                 rates += ["embree_mrays_s", "embree16_mrays_s", "embree16_row_mrays_s", "embree_best_mrays_s"]
-            for key in rates:
+            for key in rates + ["jit_compile_s", "jit_tiered_compile_s"]:
                 try:
                     ok = float(f[key]) > 0
                 except (KeyError, ValueError):
                     ok = False
                 if not ok:
-                    failures.append(f"{where}: no rate {key} ({f.get(key)})")
+                    failures.append(f"{where}: no figure {key} ({f.get(key)})")
             hits = int(f.get("hits", "-1"))
             if not 0 < hits < 64 * 64:
                 failures.append(f"{where}: hits={hits}: the camera should see spheres and background")
