@@ -5,6 +5,12 @@ target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc
                                          PkgConfig::OIIO) # render_files.cpp reads the images back
 target_compile_definitions(csgc_tests PRIVATE CSGC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSGC_BINARY="$<TARGET_FILE:csgc>")
 add_dependencies(csgc_tests csgc)
+# main.cpp is Catch2's own implementation (CATCH_CONFIG_MAIN), the suite's
+# largest object (74 s at -O2 -g, 177 s under ASan + UBSan at -O1, on 2
+# cores): test framework, not csgc's code, so it builds unoptimized and,
+# in sanitized builds, uninstrumented (its reports would be Catch2's).
+set_source_files_properties(unit/main.cpp PROPERTIES
+  COMPILE_OPTIONS "-O0;-g0;$<$<BOOL:${CSGC_SANITIZE}>:-fno-sanitize=all>")
 # One ctest entry per source file (Catch2's -# adds a [#file] tag to each test
 # case): a few dozen processes instead of one per test case keeps the suite's
 # start-up cost small. Hidden tests ([.figures], [.latency]) print figures and
