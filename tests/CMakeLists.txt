@@ -6,7 +6,7 @@ target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc
 target_compile_definitions(csgc_tests PRIVATE CSGC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSGC_BINARY="$<TARGET_FILE:csgc>")
 add_dependencies(csgc_tests csgc)
 # main.cpp is Catch2's own implementation (CATCH_CONFIG_MAIN), the suite's
-# largest object (74 s at -O2 -g, 177 s under ASan + UBSan at -O1, on 2
+# largest object (74 s at -O3, 177 s under ASan + UBSan at -O1, on 2
 # cores): test framework, not csgc's code, so it builds unoptimized and,
 # in sanitized builds, uninstrumented (its reports would be Catch2's).
 set_source_files_properties(unit/main.cpp PROPERTIES

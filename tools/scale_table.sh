@@ -7,10 +7,10 @@
 #    minutes (csgc_scale_bench_jit --jit --embree --rounds 5: 512x512
 #    camera rays framing [-1,1]^3, each way of tracing once per round, its
 #    best round): the interpreter's and the JIT's phi (the JIT's compile
-#    time too, -O3 and tiered; "refused" where the JIT does not take the scene) against
-#    Embree 3 on the same rays, one ray at a time; then packets as csgc's
-#    renderer traces them (blocks of pixels: 4 x 2 for 8 lanes, 4 x 4 for
-#    16): the JIT's phi_packet against Embree's rtcIntersect16 on 4 x 4
+#    time too, -O3 and tiered; "refused" where the JIT does not take the
+#    scene) against Embree 3 on the same rays, one ray at a time; then
+#    packets as csgc's renderer traces them (blocks of pixels: 4 x 2 for 8
+#    lanes, 4 x 4 for 16): the JIT's phi_packet against Embree's rtcIntersect16 on 4 x 4
 #    blocks and Embree's best of its three ways (the benchmark also prints
 #    both over runs of a row, as *_row_*). A Markdown table, and a plot of
 #    the curves (tools/plot_scale.py).
