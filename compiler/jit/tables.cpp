@@ -101,7 +101,7 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
     kernels::TableNode<T> q{};
     q.count = w.count;
     for (int c = 0; c < kernels::kTableArity; ++c) {
-      T box[6] = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY}; // unused: empty
+      T box[6] = {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY}; // empty: a miss
       if (c < w.count)
         ir::roundOutward(w.child[c] < 0 ? itemBox(-w.child[c] - 1) : nodeBox(w.child[c]), box);
       for (int k = 0; k < 3; ++k) {

@@ -311,8 +311,13 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
       walking &= ~(1u << l);
       return;
     }
-    accN[l] = spanUnion<T>(acc[l], accN[l], &s, 1, tmp[l], extent);
-    std::swap(acc[l], tmp[l]);
+    if (accN[l] == 0) { // the union of none and s (not short: convexEnd()) is s
+      acc[l][0] = s;
+      accN[l] = 1;
+    } else {
+      accN[l] = spanUnion<T>(acc[l], accN[l], &s, 1, tmp[l], extent);
+      std::swap(acc[l], tmp[l]);
+    }
     int32_t tag, entering;
     best[l] = firstCrossing<T>(acc[l], accN[l], tmin, extent, &tag, &entering);
     found = (found & ~(1u << l)) | uint32_t(best[l] < inf) << l;
@@ -392,16 +397,24 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     const TableNode<T> &n = u.nodes[e.node];
     T key[kTableArity];
     int met = 0;
-    for (int j = 0; j < n.count; ++j) {
+    // All four boxes first, four independent chains of vector operations
+    // (a box past count is empty, lo = +inf and hi = -inf: a miss), then
+    // the pushes (5-10% faster than a test and a push per child).
+    uint32_t ins[kTableArity];
+    V tns[kTableArity];
+    for (int j = 0; j < kTableArity; ++j) {
       const T lo[3] = {n.boxes.lo[0][j], n.boxes.lo[1][j], n.boxes.lo[2][j]};
       const T hi[3] = {n.boxes.hi[0][j], n.boxes.hi[1][j], n.boxes.hi[2][j]};
-      V tn, tf;
+      V tf;
       // (Items by interval() itself, as tableWalk() tests them: the spans
       // each lane forms are those of the items its own walk would meet.)
-      const uint32_t in = lines.intervals(lo, hi, wlo, tn, tf, n.child[j] >= 0) & live;
+      ins[j] = lines.intervals(lo, hi, wlo, tns[j], tf, n.child[j] >= 0) & live;
+    }
+    for (int j = 0; j < kTableArity; ++j) {
+      const uint32_t in = ins[j];
       if (!in)
         continue;
-      const T nearest = tn[__builtin_ctz(in)];
+      const T nearest = tns[j][__builtin_ctz(in)];
       int at = met++; // insertion above top by decreasing key: the nearest last, popped first
       while (at > 0 && key[at - 1] < nearest) {
         stack[top + at] = stack[top + at - 1];
@@ -410,7 +423,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
       }
       stack[top + at].node = n.child[j];
       stack[top + at].lanes = in;
-      stack[top + at].tNear = tn;
+      stack[top + at].tNear = tns[j];
       key[at] = nearest;
     }
     // (The stack has room for what a walk of the tree's depth pushes, plus
