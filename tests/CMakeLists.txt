@@ -10,7 +10,10 @@ add_dependencies(csgc_tests csgc)
 # cores): test framework, not csgc's code, so it builds unoptimized and,
 # in sanitized builds, uninstrumented (its reports would be Catch2's).
 set_source_files_properties(unit/main.cpp PROPERTIES
-  COMPILE_OPTIONS "-O0;-g0;$<$<BOOL:${CSGC_SANITIZE}>:-fno-sanitize=all>")
+  COMPILE_OPTIONS "-O0;-g0;$<$<BOOL:${CSGC_SANITIZE}>:-fno-sanitize=all>" SKIP_PRECOMPILE_HEADERS ON)
+# Catch2's header, parsed once for the other test files (about a fifth of
+# each one's compile).
+target_precompile_headers(csgc_tests PRIVATE <catch2/catch.hpp>)
 # One ctest entry per source file (Catch2's -# adds a [#file] tag to each test
 # case): a few dozen processes instead of one per test case keeps the suite's
 # start-up cost small. Hidden tests ([.figures], [.latency]) print figures and

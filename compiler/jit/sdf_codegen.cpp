@@ -215,7 +215,7 @@ Expected<std::unique_ptr<Module>> optimizedModule(LLVMContext &context, const ir
   if (verifyModule(*m, &vs))
     return failure("internal compiler error: invalid sdf module: " + vs.str());
   optimizeModule(*m, **tm, opt.optLevel);
-  return std::move(m);
+  return m;
 }
 
 class JitSdf final : public SdfProgram {
@@ -237,7 +237,7 @@ Expected<std::unique_ptr<SdfProgram>> compileSdfImpl(const ir::Scene &scene, con
   auto program = std::make_unique<JitSdf>();
   program->jit = std::move(*jit);
   if (Error e = program->jit->addIRModule(orc::ThreadSafeModule(std::move(*m), std::move(context))))
-    return std::move(e);
+    return e;
   auto f64 = program->jit->lookup(kSdfF64);
   if (!f64)
     return f64.takeError();
