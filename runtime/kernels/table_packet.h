@@ -311,13 +311,8 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
       walking &= ~(1u << l);
       return;
     }
-    if (accN[l] == 0) { // the union of none and s (not short: convexEnd()) is s
-      acc[l][0] = s;
-      accN[l] = 1;
-    } else {
-      accN[l] = spanUnion<T>(acc[l], accN[l], &s, 1, tmp[l], extent);
-      std::swap(acc[l], tmp[l]);
-    }
+    accN[l] = spanUnion<T>(acc[l], accN[l], &s, 1, tmp[l], extent);
+    std::swap(acc[l], tmp[l]);
     int32_t tag, entering;
     best[l] = firstCrossing<T>(acc[l], accN[l], tmin, extent, &tag, &entering);
     found = (found & ~(1u << l)) | uint32_t(best[l] < inf) << l;
@@ -399,7 +394,8 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     int met = 0;
     // All four boxes first, four independent chains of vector operations
     // (a box past count is empty, lo = +inf and hi = -inf: a miss), then
-    // the pushes (5-10% faster than a test and a push per child).
+    // the pushes: 1.01x, 1.05x and 1.10x the rate of a test and a push per
+    // child at 100, 1e4 and 1e5 spheres (tools/packet_ab.sh, -O3 code).
     uint32_t ins[kTableArity];
     V tns[kTableArity];
     for (int j = 0; j < kTableArity; ++j) {
