@@ -17,7 +17,13 @@ namespace {
 
 // The JIT compiles each entry point on its first call; make those calls here,
 // on one dummy packet, so that the renderer's trace time is tracing only.
+// The scalar hit first: it compiles on this thread while the packets
+// compile ahead on another (JitOptions::packetsAhead), instead of after them.
 void warmUpForRender(const csgc_scene &s, const render::RenderOptions &opt) {
+  // framing and the AOVs' centre rays use the scalar f64 hit
+  const double o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
+  csgc_hit_f64 h;
+  s.hit_f64(s.self, o, d, 0, &h);
   auto packet = [](auto phiPacket, auto hitPacket, const csgc_scene &s, int width, auto zero) {
     using T = decltype(zero);
     std::vector<T> rays(6 * width, T(0)), out(4 * width);
@@ -31,10 +37,6 @@ void warmUpForRender(const csgc_scene &s, const render::RenderOptions &opt) {
     packet(s.phi_packet_f32, s.hit_packet_f32, s, s.packet_width_f32, 0.0f);
   else
     packet(s.phi_packet_f64, s.hit_packet_f64, s, s.packet_width_f64, 0.0);
-  // framing and the AOVs' centre rays use the scalar f64 hit
-  const double o[3] = {0, 0, 0}, d[3] = {0, 0, 1};
-  csgc_hit_f64 h;
-  s.hit_f64(s.self, o, d, 0, &h);
 }
 
 } // namespace
