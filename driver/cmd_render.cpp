@@ -8,6 +8,7 @@
 #include "render/image_writer.h"
 #include "render/renderer.h"
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -62,9 +63,13 @@ Command addRender(CLI::App &app) {
     render::RenderOptions &opt = a->opt;
     std::string error;
     opt.onTemporary = trackTemporary; // an interrupt removes the files being written
-    // The image writer (OpenImageIO: 0.4 s to load) loads while the scene
-    // compiles; bad outputs are reported once it is in, before any rendering.
-    render::preloadImageWriter();
+    // The image writer (OpenImageIO: 0.17-0.19 s to load) loads while the
+    // scene compiles; bad outputs are reported once it is in, before any
+    // rendering. Its load waits until the JIT's compile thread runs (a thread
+    // started during the load would wait for its end: 85 ms of JIT start
+    // became 270 ms), or 50 ms at most, so that a large scene's front end
+    // still overlaps it.
+    render::preloadImageWriter(std::chrono::milliseconds(50));
     auto c = compileFile(a->path, StopAfter::Lower, a->check);
     if (!c || !c->scene)
       return 1;
@@ -81,6 +86,7 @@ Command addRender(CLI::App &app) {
     // expected to take (jit::JitOptions::tiered).
     use.tiered = !a->optimized;
     auto backend = makeBackend(c->scene, kind, use);
+    render::releaseImageWriterPreload();
     warmUpForRender(backend->table(), opt);
     if (!render::validateOutputs(opt, &error)) {
       std::fprintf(stderr, "csgc: error: %s\n", error.c_str());

@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <fmt/format.h>
 
+#include <condition_variable>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -75,14 +76,30 @@ const Loaded &loaded() {
 }
 
 // The background load's thread, joined at exit (a load still running
-// finishes first).
+// finishes first; one still held does not start), and its hold.
 struct Preload {
   std::thread thread;
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool released = false, exiting = false;
+  void release(bool exit = false) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      released = true;
+      exiting = exiting || exit;
+    }
+    cv.notify_all();
+  }
   ~Preload() {
+    release(true);
     if (thread.joinable())
       thread.join();
   }
 };
+Preload &preload() {
+  static Preload p;
+  return p;
+}
 
 } // namespace
 
@@ -96,10 +113,22 @@ const ImageWriter *imageWriter(std::string *error) {
   return &l.writer;
 }
 
-void preloadImageWriter() {
-  static Preload preload;
+void preloadImageWriter(std::chrono::milliseconds hold) {
   static std::once_flag once;
-  std::call_once(once, [] { preload.thread = std::thread([] { (void)loaded(); }); });
+  std::call_once(once, [hold] {
+    Preload &p = preload();
+    p.thread = std::thread([&p, hold] {
+      {
+        std::unique_lock<std::mutex> lock(p.mutex);
+        p.cv.wait_for(lock, hold, [&p] { return p.released; });
+        if (p.exiting)
+          return;
+      }
+      (void)loaded();
+    });
+  });
 }
+
+void releaseImageWriterPreload() { preload().release(); }
 
 } // namespace csgc::render

@@ -11,6 +11,7 @@
 // leaks across.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <string>
 
@@ -49,6 +50,13 @@ struct ImageWriter {
 const ImageWriter *imageWriter(std::string *error);
 
 // Starts loading the writer on a background thread and returns at once.
-void preloadImageWriter();
+// The load first waits for releaseImageWriterPreload(), or for `hold` at
+// most: glibc (2.36) holds the dynamic loader's TLS lock for the whole of a
+// dlopen, so a thread the program starts meanwhile waits for the load to
+// end (the JIT's compile thread: 0.17-0.19 s here). A caller that starts
+// threads soon releases the load once they run; a slow one (a large
+// scene's front end) lets it start after `hold`.
+void preloadImageWriter(std::chrono::milliseconds hold = std::chrono::milliseconds(0));
+void releaseImageWriterPreload();
 
 } // namespace csgc::render

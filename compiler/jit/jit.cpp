@@ -184,10 +184,10 @@ public:
     jtmb_.addFeatures(target_.features);
     jtmb_.setOptions(targetOptions(opt_));
     jtmb_.setCodeGenOptLevel(codegenLevel(opt_.optLevel));
-    auto jit = orc::LLJITBuilder()
-                   .setJITTargetMachineBuilder(jtmb_)
-                   .setSupportConcurrentCompilation(true)
-                   .create();
+    orc::LLJITBuilder builder;
+    builder.setJITTargetMachineBuilder(jtmb_).setSupportConcurrentCompilation(true);
+    useHostSymbols(builder);
+    auto jit = builder.create();
     if (!jit)
       return jit.takeError();
     jit_ = std::move(*jit);

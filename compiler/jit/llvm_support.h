@@ -3,9 +3,11 @@
 //
 // One place for the numerics policy of NUMERICS.md as LLVM sees it (FMA
 // contraction only when asked for), the optimization-level mapping, the
-// new pass manager's pipeline set-up, and the contexts modules are made in.
+// new pass manager's pipeline set-up, the contexts modules are made in, and
+// how the JIT finds the process's own functions.
 #pragma once
 
+#include <llvm/ExecutionEngine/Orc/LLJIT.h>
 #include <llvm/IR/LLVMContext.h>
 #include <llvm/IR/Module.h>
 #include <llvm/Support/CodeGen.h>
@@ -27,5 +29,15 @@ llvm::CodeGenOptLevel codegenLevel(int level);
 
 // Runs the default module pipeline of level 0..3 (O0 .. O3) for the target.
 void optimizeModule(llvm::Module &m, llvm::TargetMachine &tm, int level);
+
+// The process's symbols that generated code calls (memcpy, memmove, memset,
+// malloc, free: what LLVM's lowering and the table walks' heap fallback
+// reference) resolved from a table of their addresses, anything else by
+// dlsym(RTLD_DEFAULT), instead of LLJIT's default (dlopen(NULL) when the
+// JIT is made, dlsym at every link): both wait for the dynamic loader's
+// lock, which another thread's dlopen holds for its whole length, and the
+// renderer loads OpenImageIO (0.17-0.19 s, 261 libraries) on a thread of
+// its own while the scene compiles.
+void useHostSymbols(llvm::orc::LLJITBuilder &builder);
 
 } // namespace csgc::jit
