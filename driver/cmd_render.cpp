@@ -66,9 +66,9 @@ Command addRender(CLI::App &app) {
     // The image writer (OpenImageIO: 0.17-0.19 s to load) loads while the
     // scene compiles; bad outputs are reported once it is in, before any
     // rendering. Its load waits until the JIT's compile thread runs (a thread
-    // started during the load would wait for its end: 85 ms of JIT start
-    // became 270 ms), or 50 ms at most, so that a large scene's front end
-    // still overlaps it.
+    // started during the load would wait for its end: the JIT's start,
+    // 85 ms alone, took 196-275 ms beside it), or 50 ms at most, so that a
+    // large scene's front end still overlaps it.
     render::preloadImageWriter(std::chrono::milliseconds(50));
     auto c = compileFile(a->path, StopAfter::Lower, a->check);
     if (!c || !c->scene)

@@ -5,8 +5,8 @@
 // at start-up, `csgc check` and a one-ray `csgc query` included. So the one
 // file that calls OpenImageIO (oiio/oiio_writer.cpp) is built as a module,
 // libcsgc_oiio.so beside the csgc executable, that the renderer loads when it
-// first checks or writes an image; `csgc render` starts loading it on a
-// background thread at once (preloadImageWriter), while the scene compiles.
+// first checks or writes an image; `csgc render` loads it on a background
+// thread (preloadImageWriter) while the scene compiles.
 // The module's entry points are plain C, so nothing of OpenImageIO's C++
 // leaks across.
 #pragma once
@@ -56,7 +56,7 @@ const ImageWriter *imageWriter(std::string *error);
 // end (the JIT's compile thread: 0.17-0.19 s here). A caller that starts
 // threads soon releases the load once they run; a slow one (a large
 // scene's front end) lets it start after `hold`.
-void preloadImageWriter(std::chrono::milliseconds hold = std::chrono::milliseconds(0));
+void preloadImageWriter(std::chrono::milliseconds hold);
 void releaseImageWriterPreload();
 
 } // namespace csgc::render
