@@ -260,7 +260,7 @@ int main(int argc, char **argv) {
       return n;
     };
 
-  #ifdef CSGC_SCALE_JIT
+#ifdef CSGC_SCALE_JIT
     std::unique_ptr<Backend> &jit = r.jit;
     if (withJit) {
       std::string jitError;
@@ -343,12 +343,12 @@ int main(int argc, char **argv) {
         }
       }
     }
-  #else
+#else
     if (withJit)
       appendf(r.head, " jit=unavailable");
-  #endif
+#endif
 
-  #ifdef CSGC_HAVE_EMBREE
+#ifdef CSGC_HAVE_EMBREE
     RTCDevice &dev = r.dev;
     RTCScene &sc = r.sc;
     std::vector<size_t> &embreeMethods = r.embreeMethods;
@@ -452,10 +452,10 @@ int main(int argc, char **argv) {
         });
       }
     }
-  #else
+#else
     if (embree)
       appendf(r.head, " embree=unavailable");
-  #endif
+#endif
 
   }
 
@@ -478,7 +478,7 @@ int main(int argc, char **argv) {
     std::printf(" trace_s=%.4f mrays_s=%.3f hits=%zu", in.best, rate(in), hits);
     for (auto &report : r.reports)
       report();
-  #ifdef CSGC_HAVE_EMBREE
+#ifdef CSGC_HAVE_EMBREE
     if (embree) {
       double best = 0;
       for (size_t k : r.embreeMethods)
@@ -487,7 +487,7 @@ int main(int argc, char **argv) {
       rtcReleaseScene(r.sc);
       rtcReleaseDevice(r.dev);
     }
-  #endif
+#endif
     std::printf(" malloc=%s\n", allocatorName().c_str());
   }
   return 0;
