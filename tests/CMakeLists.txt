@@ -3,6 +3,8 @@ file(GLOB unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(csgc_tests ${unit_sources})
 target_link_libraries(csgc_tests PRIVATE csgc_pipeline csgc_interp csgc_jit csgc_render Catch2::Catch2 fmt::fmt
                                          PkgConfig::OIIO) # render_files.cpp reads the images back
+find_package(ZLIB REQUIRED) # (and inflates a PNG's rows: render_files.cpp)
+target_link_libraries(csgc_tests PRIVATE ZLIB::ZLIB)
 target_compile_definitions(csgc_tests PRIVATE CSGC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CSGC_BINARY="$<TARGET_FILE:csgc>")
 add_dependencies(csgc_tests csgc)
 # main.cpp is Catch2's own implementation (CATCH_CONFIG_MAIN), the suite's

@@ -5,6 +5,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 namespace {
@@ -54,6 +55,15 @@ __attribute__((visibility("default"))) int csgc_image_write(const char *format_p
   }
   if (image->color_space)
     spec.attribute("oiio:ColorSpace", image->color_space);
+  if (!std::strcmp(writer->format_name(), "png")) {
+    // zlib level 4 and every row filtered by Sub, not OpenImageIO's level 6
+    // with libpng choosing a filter per row: the showcase (800 x 600) wrote
+    // in 0.152 s, now 0.041 s, 375,783 -> 378,902 bytes; 1920 x 1080 renders
+    // of three examples 0.61 s -> 0.14-0.15 s, -2.3% to +2.5% in size. The
+    // write is on the render's critical path, a quarter of the main job.
+    spec.attribute("png:compressionLevel", 4);
+    spec.attribute("png:filter", 0x10); // PNG_FILTER_SUB
+  }
   const bool ok = writer->open(file_path, spec) && writer->write_image(typeOf(image->data_type), image->data) &&
                   writer->close();
   if (!ok)

@@ -5,9 +5,13 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <zlib.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <unistd.h>
 
 using namespace csgc::render;
@@ -52,6 +56,44 @@ std::vector<float> readImage(const std::string &path, OIIO::ImageSpec &spec) {
   return pixels;
 }
 
+// How a PNG file was compressed: the zlib header's level field (FLG >> 6:
+// 0 fastest, 1 fast, 2 default, 3 best) and each row's filter byte, from
+// its IDAT chunks inflated; rows = -1 when the file is not such a PNG.
+struct PngCoding {
+  int level = -1, rows = -1;
+  std::vector<int> filters;
+};
+PngCoding pngCoding(const std::string &path, int width, int channels) {
+  std::ifstream in(path, std::ios::binary);
+  std::string f((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  PngCoding c;
+  std::string z;
+  auto word = [&](size_t at) {
+    return uint32_t(uint8_t(f[at])) << 24 | uint32_t(uint8_t(f[at + 1])) << 16 | uint32_t(uint8_t(f[at + 2])) << 8 |
+           uint32_t(uint8_t(f[at + 3]));
+  };
+  for (size_t at = 8; at + 12 <= f.size();) {
+    const uint32_t length = word(at);
+    if (at + 12 + length > f.size())
+      return c;
+    if (f.compare(at + 4, 4, "IDAT") == 0)
+      z.append(f, at + 8, length);
+    at += 12 + length;
+  }
+  if (z.size() < 2)
+    return c;
+  c.level = uint8_t(z[1]) >> 6;
+  std::vector<unsigned char> raw(1 << 20);
+  uLongf size = raw.size();
+  if (uncompress(raw.data(), &size, reinterpret_cast<const Bytef *>(z.data()), z.size()) != Z_OK)
+    return c;
+  const size_t stride = 1 + size_t(width) * channels; // 8-bit samples
+  c.rows = int(size / stride);
+  for (size_t r = 0; r < size / stride; ++r)
+    c.filters.push_back(raw[r * stride]);
+  return c;
+}
+
 } // namespace
 
 TEST_CASE("render files: png, exr and the AOVs read back", "[render]") {
@@ -83,6 +125,12 @@ TEST_CASE("render files: png, exr and the AOVs read back", "[render]") {
   for (size_t k = 0; k < png.size(); ++k)
     worst = std::max(worst, std::fabs(png[k] - linearToSrgb(frame.rgb[k])));
   CHECK(worst < 1.6 / 255); // sRGB-encoded, within the one-step dither
+  // Written fast (oiio_writer.cpp): zlib level 4 (its "fast" band, not
+  // OpenImageIO's default 6), every row filtered by Sub (1).
+  const PngCoding coding = pngCoding(opt.output, 40, 3);
+  CHECK(coding.level == 1);
+  CHECK(coding.rows == 30);
+  CHECK(coding.filters == std::vector<int>(30, 1));
 
   std::vector<float> depth = readImage(opt.depthPath, spec);
   CHECK(spec.nchannels == 1);
