@@ -64,6 +64,7 @@ std::unique_ptr<Backend> makeBackend(std::shared_ptr<const ir::Scene> scene, Eng
     jit::JitOptions options;
     options.packetsAhead = use.packetsAhead;
     options.tiered = use.tiered;
+    options.expectedPacketRays = use.expectedPacketRays;
     auto jit = jit::compileScene(scene, options, &error);
     if (jit)
       return jit;

@@ -42,6 +42,7 @@ struct BackendUse {
   size_t maxJitLeaves = 128;
   int packetsAhead = 0;
   bool tiered = false; // jit::JitOptions::tiered
+  uint64_t expectedPacketRays = 0; // jit::JitOptions::expectedPacketRays
 };
 std::unique_ptr<Backend> makeBackend(std::shared_ptr<const ir::Scene> scene, EngineKind kind, const BackendUse &use = {});
 

@@ -264,26 +264,37 @@ private:
     return slots_[f32][e].load(std::memory_order_acquire);
   }
 
-  // Tier-0 packets tier up on time, not calls: their -O3 build costs 8-13
-  // times their -O0 one (2-3 s against 0.2-0.3 s for showcase.csg and
-  // bench/scenes/root_booleans.csg on a slow-compiling host) and gains 1.3
-  // to 4.7 times the speed depending on the scene, so no count of rays
-  // fits every scene. The optimized build starts once the tier-0 packets
-  // have run (on all threads together) for as long as it is expected to
-  // take, kTierUpPacketFactor times their own compile: a render that ends
-  // sooner never waits for it, and one that goes on spends at most about
-  // twice what knowing its length up front would have cost. Each thread
-  // times one call in kPacketSample and counts it kPacketSample times.
+  // Tier-0 packets tier up on time, not calls: their -O3 build cost 1.2 to
+  // 4.4 times their -O0 one in csgc render on the AVX-512 host (0.32-1.39 s
+  // against 0.27-0.32 s for showcase.csg, openscad_model.csg,
+  // bench/scenes/root_booleans.csg and OpenSCAD's example019; 8-13 times
+  // on an earlier host and code generator) and gains 1.3 to 5 times the
+  // speed depending on the scene, so no count of rays fits every scene. The
+  // optimized build starts once the tier-0 packets have run (on all threads
+  // together) for as long as it is expected to take, kTierUpPacketFactor
+  // times their own compile, or once the rays the caller still expects
+  // (JitOptions::expectedPacketRays) would take that long at their measured
+  // rate: a render that ends sooner never waits for it, and one that goes
+  // on spends at most about twice what knowing its length up front would
+  // have cost. Each thread times one call in kPacketSample and counts it
+  // kPacketSample times.
   bool samplePacketCall(bool f32) const {
     if (!packetsTier0_[f32].load(std::memory_order_relaxed))
       return false;
     thread_local uint32_t calls[2] = {0, 0};
     return ++calls[f32] % kPacketSample == 0;
   }
+  // With JitOptions::expectedPacketRays, the rays still to come at the rate
+  // measured so far count as if already run: what they would cost at tier 0.
   void addPacketTime(bool f32, std::chrono::steady_clock::duration spent) const {
     const auto ns = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(spent).count());
     const uint64_t total = packetTier0Ns_[f32].fetch_add(kPacketSample * ns, std::memory_order_relaxed) + kPacketSample * ns;
-    if (total >= packetBudgetNs_[f32].load(std::memory_order_relaxed))
+    const uint64_t calls = packetTier0Calls_[f32].fetch_add(kPacketSample, std::memory_order_relaxed) + kPacketSample;
+    const uint64_t budget = packetBudgetNs_[f32].load(std::memory_order_relaxed);
+    const int width = f32 ? target_.widths.f32 : target_.widths.f64;
+    const uint64_t expected = width > 0 ? opt_.expectedPacketRays / uint64_t(width) : 0;
+    const double ahead = expected > calls ? double(total) / double(calls) * double(expected - calls) : 0.0;
+    if (total >= budget || ahead >= double(budget))
       const_cast<JitBackend *>(this)->tierUp(kPhiPacket, f32);
   }
 
@@ -490,11 +501,12 @@ private:
   // packets run tier-0 code, the time they ran it and the time their
   // optimized build is expected to take; the groups tiered up, their builds.
   static constexpr uint32_t kTierUpCalls = 100000;
-  static constexpr uint64_t kTierUpPacketFactor = 10;
+  static constexpr uint64_t kTierUpPacketFactor = 4;
   static constexpr uint32_t kPacketSample = 64;
   mutable std::atomic<uint32_t> calls_[2][kEntryCount] = {};
   std::atomic<bool> packetsTier0_[2] = {};
   mutable std::atomic<uint64_t> packetTier0Ns_[2] = {};
+  mutable std::atomic<uint64_t> packetTier0Calls_[2] = {}; // the calls that time stands for
   std::atomic<uint64_t> packetBudgetNs_[2] = {};
   mutable std::mutex tierMutex_;
   unsigned tieredUp_[2] = {0, 0};

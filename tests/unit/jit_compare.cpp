@@ -269,11 +269,43 @@ TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and
   CHECK(hits > 100);
 }
 
+TEST_CASE("jit: tiered packets tier up at once when the rays still expected would outlast the optimized build", "[jit]") {
+  // JitOptions::expectedPacketRays: with far more rays to come than the
+  // optimized build is worth, the first timed call (one in 64 per thread)
+  // starts it; with none to come past those calls, nothing starts.
+  const ir::Scene scene = jitTestScenes()[0];
+  for (const uint64_t expected : {uint64_t(1) << 50, uint64_t(0)}) {
+    INFO("expected rays " << expected);
+    jit::JitOptions opt;
+    opt.tiered = true;
+    std::string error;
+    auto tiered = jit::compileScene(scene, opt, &error);
+    REQUIRE(tiered);
+    const csgc_scene &b = tiered->table();
+    const int V = b.packet_width_f32;
+    REQUIRE(V > 0);
+    opt.expectedPacketRays = expected == 0 ? uint64_t(128 * V) : expected; // (0: just the calls below)
+    tiered = jit::compileScene(scene, opt, &error);
+    REQUIRE(tiered);
+    const csgc_scene &t = tiered->table();
+    std::vector<TestRay> rays = coherentPackets(1, V, 31, 4, 1);
+    std::vector<float> rf(6 * V), out(V);
+    for (int l = 0; l < V; ++l)
+      for (int k = 0; k < 3; ++k) {
+        rf[k * V + l] = static_cast<float>(rays[l].o[k]);
+        rf[(3 + k) * V + l] = static_cast<float>(rays[l].d[k]);
+      }
+    for (int call = 0; call < 128; ++call)
+      t.phi_packet_f32(t.self, rf.data(), 0, out.data());
+    CHECK(jit::tierUpsStarted(*tiered) == (expected != 0 ? 1 : 0));
+  }
+}
+
 TEST_CASE("jit: tiered packets answer exactly as the optimized ones, and tier up once they ran for longer than they took to compile", "[jit]") {
   // Tier-0 packets (-O0, calling csgc's own table walks) against optimized
   // ones, bit for bit, on scenes with a BVH union, tables at the root and
   // below it; on the first scene also while and after the packets tier up,
-  // which they do once they ran for ten times as long as their -O0 build
+  // which they do once they ran for four times as long as their -O0 build
   // took (the optimized build's expected time), not before (a short render
   // never waits for an -O3 build it would not use).
   const size_t which = GENERATE(0, 3, 5, 6, 8);
@@ -349,9 +381,9 @@ TEST_CASE("jit: tiered packets answer exactly as the optimized ones, and tier up
   if (which != 0)
     return;
   // In f32 only (the f64 packets keep their own time): no tier-up for the
-  // first two compile times (the start is due after ten: calls are timed by
+  // first compile time (the start is due after four: calls are timed by
   // sampling, so allow for a slow sampled call), one by forty.
-  while (inTiered < 2 * compiled)
+  while (inTiered < compiled)
     round(false);
   CHECK(jit::tierUpsStarted(*tiered) == 0);
   while (jit::tierUpsStarted(*tiered) == 0 && inTiered < 40 * compiled)
