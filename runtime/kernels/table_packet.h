@@ -187,6 +187,67 @@ template <class T, int W>
   return Lines::bits(met);
 }
 
+// detail::polySpan() of a child made of half-spaces for every lane's line
+// at once, with the same operations lane by lane (halfSpaceFrom's cases as
+// selects, convexAdd's as blends), so the same span: bit l of the result
+// set where lane l's line meets the child (of the lanes in `lanes`), its
+// span then t0[l], t1[l], tag0[l], tag1[l].
+template <class T, int W>
+[[gnu::always_inline]] inline uint32_t packetPoly(const TableUnion<T> &u, const TablePoly &item,
+                                                  const typename PacketLines<T, W>::V o[3],
+                                                  const typename PacketLines<T, W>::V d[3], uint32_t lanes, T extent,
+                                                  typename PacketLines<T, W>::V &t0, typename PacketLines<T, W>::V &t1,
+                                                  typename PacketLines<T, W>::I &tag0,
+                                                  typename PacketLines<T, W>::I &tag1) {
+  using Lines = PacketLines<T, W>;
+  using V = typename Lines::V;
+  using I = typename Lines::I;
+  using Int = typename Lines::Int;
+  const T inf = std::numeric_limits<T>::infinity();
+  t0 = V{} - inf;
+  t1 = V{} + inf;
+  tag0 = I{} - 1;
+  tag1 = I{} - 1;
+  I alive = I{} - 1; // lanes none of whose half-spaces missed yet
+  // halfSpaceFrom(nd, dist) and convexAdd of its interval, lane by lane.
+  auto add = [&](const V &nd, const V &dist, Int tag) CSGC_INLINE {
+    const I zero = nd == 0, up = nd > 0, inside = dist >= 0;
+    const V q = dist / nd;
+    V a = up != 0 ? V{} - inf : q, b = up != 0 ? q : V{} + inf;
+    a = zero != 0 ? (inside != 0 ? V{} - inf : V{} + inf) : a;
+    b = zero != 0 ? (inside != 0 ? V{} + inf : V{} - inf) : b;
+    const I ok = zero != 0 ? inside : I(a < b);
+    a = ok != 0 ? a : V{} + inf; // setMiss
+    b = ok != 0 ? b : V{} - inf;
+    alive &= ok;
+    const I enter = a > t0, exit = b < t1;
+    t0 = enter != 0 ? a : t0;
+    tag0 = enter != 0 ? I{} + tag : tag0;
+    t1 = exit != 0 ? b : t1;
+    tag1 = exit != 0 ? I{} + tag : tag1;
+  };
+  for (int32_t i = 0; i < item.count; ++i) {
+    const int32_t k = item.part + i;
+    const TablePart<T> &p = u.parts[k];
+    const Int tag = 2 * (u.firstPart + k);
+    const V nd = p.a[0] * d[0] + p.a[1] * d[1] + p.a[2] * d[2];
+    const V no = p.a[0] * o[0] + p.a[1] * o[1] + p.a[2] * o[2];
+    add(nd, p.s - no, tag);
+    if (p.pairNext) { // the opposite half-space of a slab: -nd and s' + n.o
+      add(-nd, u.parts[k + 1].s + no, tag + 2);
+      ++i;
+    }
+    if ((Lines::bits(alive) & lanes) == 0)
+      return 0;
+  }
+  // convexEnd: not detail::spanShort.
+  const V a0 = t0 > -t0 ? t0 : -t0, a1 = t1 > -t1 ? t1 : -t1;
+  const V m = a0 > a1 ? a0 : a1;
+  const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (m > extent ? m : extent - V{});
+  const I isShort = !(t0 < t1) | ((m < inf) & (t1 - t0 <= tol));
+  return Lines::bits(alive & ~isShort) & lanes;
+}
+
 template <class T, int W> struct PacketEntry {
   typename PacketLines<T, W>::V tNear; // by lane; read only for lanes in `lanes`
   int32_t node;                        // >= 0: a BVH node; < 0: item -node - 1
@@ -363,7 +424,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
     if (!live)
       continue;
-    if (e.node < 0) { // an item: its span for each live lane (detail::sphereSpan, polySpan)
+    if (e.node < 0) { // an item: its span for each live lane (packetSphere, packetPoly)
       const int32_t k = -e.node - 1;
       if constexpr (Kind == kTableSpheres) {
         const TableSphere<T> &ball = static_cast<const TableSphere<T> *>(u.items)[k];
@@ -378,11 +439,13 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
             merge(l, s);
         }
       } else {
-        for (uint32_t m = live; m; m &= m - 1) {
+        V t0, t1;
+        typename Lines::I g0, g1;
+        const uint32_t met = packetPoly<T, W>(u, static_cast<const TablePoly *>(u.items)[k], wo, wd, live, extent,
+                                              t0, t1, g0, g1);
+        for (uint32_t m = met; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
-          Span<T> s;
-          if (detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o[l], d[l], extent, s))
-            merge(l, s);
+          merge(l, Span<T>{t0[l], t1[l], int32_t(g0[l]), int32_t(g1[l])});
         }
       }
       continue;

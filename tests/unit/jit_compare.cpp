@@ -566,6 +566,55 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
   }
 }
 
+TEST_CASE("jit: table packets of half-spaces keep and drop short spans as the scalar walk does", "[jit]") {
+  // 4 x 4 x 4 turned boxes apart (a table of half-spaces at the root, in
+  // the boxes' frame), and packets that cut an edge of one of them, lane l
+  // a chord of 4 l / lanes tolerances (of f32, then of f64): spans just too
+  // short to count (convexEnd) and just long enough, in the packet walk
+  // (kernels::packetPoly) as in the scalar one, bit for bit.
+  SceneBuilder b;
+  const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(30), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
+  std::vector<int> boxes;
+  for (int i = 0; i < 64; ++i) {
+    const ir::Vec3 c{0.5 * (i % 4) - 0.75, 0.5 * (i / 4 % 4) - 0.75, 0.5 * (i / 16) - 0.75};
+    boxes.push_back(b.folded(b.box({c[0] - 0.1, c[1] - 0.1, c[2] - 0.1}, {c[0] + 0.1, c[1] + 0.1, c[2] + 0.1}), turn));
+  }
+  b.unite(boxes);
+  ir::Scene scene = b.finish(-1, "64 turned boxes apart");
+  ir::buildBvhs(scene);
+  REQUIRE(jit::tableKind(scene, scene.root) == kernels::kTablePolys);
+  std::string error;
+  auto jit = jit::compileScene(scene, {}, &error);
+  INFO(error);
+  REQUIRE(jit);
+  const csgc_scene &s = jit->table();
+  const int V = s.packet_width_f32;
+  std::vector<TestRay> rays;
+  for (const double eps : {double(std::numeric_limits<float>::epsilon()), std::numeric_limits<double>::epsilon()})
+    for (int corner = 0; corner < 4; ++corner) {
+      // The x, y corner (sx, sy) of the box at (-0.75, -0.75, z) (local
+      // frame), cut by lines at 45 degrees to both faces.
+      const double tol = kernels::kToleranceUlps * eps * std::max(1.0, double(scene.extent));
+      const double sx = corner & 1 ? 1 : -1, sy = corner & 2 ? 1 : -1;
+      const ir::Vec3 along{-sy / std::sqrt(2.0), sx / std::sqrt(2.0), 0};
+      const int lanes = eps < 1e-10 ? s.packet_width_f64 : V; // (f64 packets take the first lanes)
+      for (int l = 0; l < V; ++l) {
+        const double depth = 2 * tol * (l % lanes) / lanes; // into the corner: a chord of twice that
+        const ir::Vec3 start{-0.75 + 0.1 * sx - sx * depth / std::sqrt(2.0) - 0.05 * along[0],
+                             -0.75 + 0.1 * sy - sy * depth / std::sqrt(2.0) - 0.05 * along[1], 0.03 * corner - 0.78};
+        const ir::Vec3 o = ir::applyPoint(turn, start), d = ir::applyVector(turn, along);
+        rays.push_back(TestRay{{double(o[0]), double(o[1]), double(o[2])}, {double(d[0]), double(d[1]), double(d[2])}});
+      }
+    }
+  CHECK(checkPacketsAgainstScalar(s, rays) > 0);
+  CHECK(jit::fallbacksUsed(*jit) == 0);
+  // (The lines do meet the corners: some lanes find a crossing there.)
+  int atCorner = 0;
+  for (const TestRay &r : rays)
+    atCorner += std::fabs(s.phi_f64(s.self, r.o, r.d, 0) - 0.05) < 1e-3;
+  CHECK(atCorner > 0);
+}
+
 TEST_CASE("jit: packets compiled ahead on a background thread give the scalar answers", "[jit]") {
   const ir::Scene scene = jitTestScenes()[2];
   for (int ahead : {32, 64}) {
