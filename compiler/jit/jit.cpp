@@ -264,20 +264,21 @@ private:
     return slots_[f32][e].load(std::memory_order_acquire);
   }
 
-  // Tier-0 packets tier up on time, not calls: their -O3 build cost 1.2 to
-  // 4.4 times their -O0 one in csgc render on the AVX-512 host (0.32-1.39 s
-  // against 0.27-0.32 s for showcase.csg, openscad_model.csg,
-  // bench/scenes/root_booleans.csg and OpenSCAD's example019; 8-13 times
-  // on an earlier host and code generator) and gains 1.3 to 5 times the
-  // speed depending on the scene, so no count of rays fits every scene. The
-  // optimized build starts once the tier-0 packets have run (on all threads
-  // together) for as long as it is expected to take, kTierUpPacketFactor
-  // times their own compile, or once the rays the caller still expects
-  // (JitOptions::expectedPacketRays) would take that long at their measured
-  // rate: a render that ends sooner never waits for it, and one that goes
-  // on spends at most about twice what knowing its length up front would
-  // have cost. Each thread times one call in kPacketSample and counts it
-  // kPacketSample times.
+  // Tier-0 packets tier up on time, not calls: their -O3 build costs 4.5
+  // to 8 times their -O0 one, each alone (0.36 s against 0.08 s for
+  // showcase.csg, 0.21 / 0.047 openscad_model.csg, 0.48 / 0.067
+  // bench/scenes/root_booleans.csg, 1.16 / 0.15 OpenSCAD's example019, on
+  // the AVX-512 host; beside the image writer's load, where csgc render
+  // builds them, the -O0 build takes 3.5 times as long: 0.27 s for the
+  // showcase) and gains 1.3 to 5 times the speed depending on the scene, so
+  // no count of rays fits every scene. The optimized build starts once the
+  // tier-0 packets have run (on all threads together) for as long as it is
+  // expected to take, kTierUpPacketFactor times their own compile, or once
+  // the rays the caller still expects (JitOptions::expectedPacketRays)
+  // would take that long at their measured rate: a render that ends sooner
+  // never waits for it, and one that goes on spends at most about twice
+  // what knowing its length up front would have cost. Each thread times one
+  // call in kPacketSample and counts it kPacketSample times.
   bool samplePacketCall(bool f32) const {
     if (!packetsTier0_[f32].load(std::memory_order_relaxed))
       return false;
@@ -501,7 +502,7 @@ private:
   // packets run tier-0 code, the time they ran it and the time their
   // optimized build is expected to take; the groups tiered up, their builds.
   static constexpr uint32_t kTierUpCalls = 100000;
-  static constexpr uint64_t kTierUpPacketFactor = 4;
+  static constexpr uint64_t kTierUpPacketFactor = 6;
   static constexpr uint32_t kPacketSample = 64;
   mutable std::atomic<uint32_t> calls_[2][kEntryCount] = {};
   std::atomic<bool> packetsTier0_[2] = {};

@@ -28,9 +28,9 @@ struct JitOptions {
   // Tiered: each entry point first compiles at -O0 and answers at once
   // (scalar phi, hit, crossings: a fifth to a quarter of the -O3 compile
   // time, 52-73% of the speed: the kernels still inline; the packets: a
-  // quarter of it or more, 20-75% of the speed); its optLevel build starts on
+  // sixth of it or less, 20-75% of the speed); its optLevel build starts on
   // a background thread, after 100,000 calls of a scalar entry, or once a
-  // precision's packets have run for four times as long as their -O0 build
+  // precision's packets have run for six times as long as their -O0 build
   // took, and replaces it when ready (the answers do not change: no
   // fast-math). For queries, the REPL and the renderer; the benchmarks take
   // optimized code.
@@ -39,7 +39,7 @@ struct JitOptions {
   // precision (the renderer's camera and shadow rays; 0: not known). The
   // packets then also tier up as soon as their measured rate says that the
   // rays still to come would take as long as the optimized build is
-  // expected to (four times their -O0 build), instead of only once they have
+  // expected to (six times their -O0 build), instead of only once they have
   // run that long, which a render of a few seconds never reached in time.
   uint64_t expectedPacketRays = 0;
 };

@@ -305,7 +305,7 @@ TEST_CASE("jit: tiered packets answer exactly as the optimized ones, and tier up
   // Tier-0 packets (-O0, calling csgc's own table walks) against optimized
   // ones, bit for bit, on scenes with a BVH union, tables at the root and
   // below it; on the first scene also while and after the packets tier up,
-  // which they do once they ran for four times as long as their -O0 build
+  // which they do once they ran for six times as long as their -O0 build
   // took (the optimized build's expected time), not before (a short render
   // never waits for an -O3 build it would not use).
   const size_t which = GENERATE(0, 3, 5, 6, 8);
@@ -381,7 +381,7 @@ TEST_CASE("jit: tiered packets answer exactly as the optimized ones, and tier up
   if (which != 0)
     return;
   // In f32 only (the f64 packets keep their own time): no tier-up for the
-  // first compile time (the start is due after four: calls are timed by
+  // first compile time (the start is due after six: calls are timed by
   // sampling, so allow for a slow sampled call), one by forty.
   while (inTiered < compiled)
     round(false);
