@@ -87,8 +87,8 @@ Command addRender(CLI::App &app) {
     use.tiered = !a->optimized;
     // Its camera rays and at most one shadow ray per sample: the -O3 build
     // starts once the tier-0 packets' rate says the rest of the render would
-    // take as long as that build (showcase.csg at 8 samples per pixel: 1.12
-    // s, 0.75 s with --optimized).
+    // take as long as that build (showcase.csg at 16 samples per pixel: 1.83
+    // s before, 1.10-1.17 s; 0.85 s with --optimized).
     use.expectedPacketRays = 2 * uint64_t(opt.width) * uint64_t(opt.height) * uint64_t(opt.spp);
     auto backend = makeBackend(c->scene, kind, use);
     render::releaseImageWriterPreload();

@@ -28,7 +28,7 @@ struct JitOptions {
   // Tiered: each entry point first compiles at -O0 and answers at once
   // (scalar phi, hit, crossings: a fifth to a quarter of the -O3 compile
   // time, 52-73% of the speed: the kernels still inline; the packets: a
-  // sixth of it or less, 20-75% of the speed); its optLevel build starts on
+  // fifth to an eighth of it, 20-75% of the speed); its optLevel build starts on
   // a background thread, after 100,000 calls of a scalar entry, or once a
   // precision's packets have run for six times as long as their -O0 build
   // took, and replaces it when ready (the answers do not change: no
