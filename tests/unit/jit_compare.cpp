@@ -272,32 +272,31 @@ TEST_CASE("jit: tiered backends answer exactly as the optimized code, before and
 TEST_CASE("jit: tiered packets tier up at once when the rays still expected would outlast the optimized build", "[jit]") {
   // JitOptions::expectedPacketRays: with far more rays to come than the
   // optimized build is worth, the first timed call (one in 64 per thread)
-  // starts it; with none to come past those calls, nothing starts.
+  // starts it; with no more rays expected than the 128 calls below trace,
+  // nothing starts in them (they take far less than the build).
   const ir::Scene scene = jitTestScenes()[0];
-  for (const uint64_t expected : {uint64_t(1) << 50, uint64_t(0)}) {
+  std::string error;
+  const int V = jit::packetWidths({}, &error).f32;
+  REQUIRE(V > 0);
+  std::vector<TestRay> rays = coherentPackets(1, V, 31, 4, 1);
+  std::vector<float> rf(6 * V), out(V);
+  for (int l = 0; l < V; ++l)
+    for (int k = 0; k < 3; ++k) {
+      rf[k * V + l] = static_cast<float>(rays[l].o[k]);
+      rf[(3 + k) * V + l] = static_cast<float>(rays[l].d[k]);
+    }
+  for (const uint64_t expected : {uint64_t(1) << 50, uint64_t(128 * V)}) {
     INFO("expected rays " << expected);
     jit::JitOptions opt;
     opt.tiered = true;
-    std::string error;
+    opt.expectedPacketRays = expected;
     auto tiered = jit::compileScene(scene, opt, &error);
     REQUIRE(tiered);
-    const csgc_scene &b = tiered->table();
-    const int V = b.packet_width_f32;
-    REQUIRE(V > 0);
-    opt.expectedPacketRays = expected == 0 ? uint64_t(128 * V) : expected; // (0: just the calls below)
-    tiered = jit::compileScene(scene, opt, &error);
-    REQUIRE(tiered);
     const csgc_scene &t = tiered->table();
-    std::vector<TestRay> rays = coherentPackets(1, V, 31, 4, 1);
-    std::vector<float> rf(6 * V), out(V);
-    for (int l = 0; l < V; ++l)
-      for (int k = 0; k < 3; ++k) {
-        rf[k * V + l] = static_cast<float>(rays[l].o[k]);
-        rf[(3 + k) * V + l] = static_cast<float>(rays[l].d[k]);
-      }
+    REQUIRE(t.packet_width_f32 == V);
     for (int call = 0; call < 128; ++call)
       t.phi_packet_f32(t.self, rf.data(), 0, out.data());
-    CHECK(jit::tierUpsStarted(*tiered) == (expected != 0 ? 1 : 0));
+    CHECK(jit::tierUpsStarted(*tiered) == (expected > uint64_t(128 * V) ? 1 : 0));
   }
 }
 
