@@ -63,6 +63,13 @@ __attribute__((visibility("default"))) int csgc_image_write(const char *format_p
     // write is on the render's critical path, a quarter of the main job.
     spec.attribute("png:compressionLevel", 4);
     spec.attribute("png:filter", 0x10); // PNG_FILTER_SUB
+  } else if (!std::strcmp(writer->format_name(), "tiff") && image->type == CSGC_IMAGE_UINT8) {
+    // 8-bit TIFF as LZW (with OpenImageIO's horizontal predictor), not its
+    // default deflate at level 6: a 1920 x 1080 render of the showcase
+    // wrote in 0.480 s, as LZW 0.055 s and 4% smaller (1,431,287 ->
+    // 1,375,931 bytes). Float TIFF keeps deflate (LZW: 0.17 -> 0.12 s but
+    // 44% larger).
+    spec.attribute("compression", "lzw");
   }
   const bool ok = writer->open(file_path, spec) && writer->write_image(typeOf(image->data_type), image->data) &&
                   writer->close();

@@ -150,6 +150,25 @@ TEST_CASE("render files: png, exr and the AOVs read back", "[render]") {
   in->close();
   CHECK(ids == frame.leaf);
 
+  // Colour to tif: the same 8-bit sRGB pixels as the png, written as LZW
+  // (oiio_writer.cpp), not OpenImageIO's default deflate.
+  opt = smallView();
+  opt.output = dir / "picture.tif";
+  REQUIRE(renderToFiles(view, opt, nullptr, &error));
+  std::vector<float> tif = readImage(opt.output, spec);
+  CHECK(spec.format == OIIO::TypeDesc::UINT8);
+  CHECK(spec.nchannels == 3);
+  CHECK(spec.get_string_attribute("compression") == "lzw");
+  CHECK(tif == png);
+  // The float AOVs keep deflate.
+  opt.output.clear();
+  opt.depthPath = dir / "depth.tif";
+  REQUIRE(renderToFiles(view, opt, nullptr, &error));
+  std::vector<float> depthTif = readImage(opt.depthPath, spec);
+  CHECK(spec.format == OIIO::TypeDesc::FLOAT);
+  CHECK(spec.get_string_attribute("compression") == "zip");
+  CHECK(depthTif == frame.depth);
+
   // Colour to exr stays linear float.
   opt = smallView();
   opt.output = dir / "linear.exr";
