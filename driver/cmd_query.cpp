@@ -7,7 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <iostream>
+#include <cstdlib>
 #include <vector>
 
 namespace csgc::driver {
@@ -92,21 +92,6 @@ template <> struct Engine<long double> {
   }
 };
 
-void printNumber(std::string &line, float v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, std::isinf(v) ? "inf" : "%.9g", static_cast<double>(v == 0 ? 0 : v));
-  line += buf;
-}
-void printNumber(std::string &line, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, std::isinf(v) ? "inf" : "%.17g", v == 0 ? 0 : v);
-  line += buf;
-}
-void printNumber(std::string &line, long double v) {
-  char buf[80];
-  std::snprintf(buf, sizeof buf, std::isinf(v) ? "inf" : "%.17Lg", v == 0 ? 0 : v);
-  line += buf;
-}
 
 // Scales by the largest component first so that no square overflows.
 template <class T> bool normalize(T d[3]) {
@@ -121,13 +106,40 @@ template <class T> bool normalize(T d[3]) {
   return true;
 }
 
+// Lines of stdin, without their newline, by getline(3): one stdio lock a
+// line. (std::getline on std::cin, synchronized with stdio, reads a
+// character a call, and once the JIT's compile threads exist each call
+// takes stdio's lock: 1,000,000 rays of the showcase took 4.36 s with the
+// JIT against 2.52 s with the interpreter, most of it in getc and ungetc.)
+class StdinLines {
+public:
+  StdinLines() = default;
+  StdinLines(const StdinLines &) = delete;
+  StdinLines &operator=(const StdinLines &) = delete;
+  ~StdinLines() { std::free(buf_); }
+  bool next(std::string &text) {
+    ssize_t n = ::getline(&buf_, &cap_, stdin);
+    if (n < 0)
+      return false;
+    if (n > 0 && buf_[n - 1] == '\n')
+      --n;
+    text.assign(buf_, static_cast<size_t>(n));
+    return true;
+  }
+
+private:
+  char *buf_ = nullptr;
+  size_t cap_ = 0;
+};
+
 template <class T> int runQueries(const Engine<T> &engine, const QueryArgs &args) {
   int status = 0;
   std::string text;
   long lineNo = 0;
   const T tmin = static_cast<T>(args.tmin);
   std::vector<Answer<T>> crossings;
-  while (std::getline(std::cin, text)) {
+  StdinLines lines;
+  while (lines.next(text)) {
     ++lineNo;
     if (isBlankQueryLine(text))
       continue;
@@ -154,26 +166,26 @@ template <class T> int runQueries(const Engine<T> &engine, const QueryArgs &args
       for (size_t i = 0; i < crossings.size(); ++i) {
         if (i)
           out += ' ';
-        printNumber(out, crossings[i].t);
+        appendNumber(out, crossings[i].t);
         if (args.normal)
           for (int k = 0; k < 3; ++k) {
             out += ' ';
-            printNumber(out, crossings[i].n[k]);
+            appendNumber(out, crossings[i].n[k]);
           }
       }
     } else if (args.normal) {
       Answer<T> a;
       if (engine.hit(ray, ray + 3, tmin, a)) {
-        printNumber(out, a.t);
+        appendNumber(out, a.t);
         for (int k = 0; k < 3; ++k) {
           out += ' ';
-          printNumber(out, a.n[k]);
+          appendNumber(out, a.n[k]);
         }
       } else {
         out = "inf";
       }
     } else {
-      printNumber(out, engine.phi(ray, ray + 3, tmin));
+      appendNumber(out, engine.phi(ray, ray + 3, tmin));
     }
     out += '\n';
     std::fputs(out.c_str(), stdout);

@@ -1,9 +1,14 @@
-// query_line.cpp: reading rays from text.
+// query_line.cpp: reading rays from text, writing answers as text.
 #include "driver/query_line.h"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <system_error>
+#include <type_traits>
 #include <vector>
 
 namespace csgc::driver {
@@ -37,10 +42,26 @@ bool isDecimalLiteral(std::string_view s) {
   return i == n;
 }
 
-template <class T> T convert(const std::string &s);
-template <> float convert<float>(const std::string &s) { return std::strtof(s.c_str(), nullptr); }
-template <> double convert<double>(const std::string &s) { return std::strtod(s.c_str(), nullptr); }
-template <> long double convert<long double>(const std::string &s) { return std::strtold(s.c_str(), nullptr); }
+// A decimal literal (isDecimalLiteral) rounded to T once, to nearest.
+// float and double by std::from_chars (libstdc++'s fast_float: a quarter
+// of the time of strtod, which was a third of `csgc query`'s); where it
+// reports the value out of range, strtod's answer (an infinity, caught by
+// the caller, or an underflow to a subnormal or zero).
+template <class T> T strtoT(const std::string &s);
+template <> float strtoT<float>(const std::string &s) { return std::strtof(s.c_str(), nullptr); }
+template <> double strtoT<double>(const std::string &s) { return std::strtod(s.c_str(), nullptr); }
+template <> long double strtoT<long double>(const std::string &s) { return std::strtold(s.c_str(), nullptr); }
+
+template <class T> T convert(std::string_view s) {
+  if constexpr (!std::is_same_v<T, long double>) {
+    std::string_view digits = s[0] == '+' ? s.substr(1) : s; // (from_chars takes no '+')
+    T v;
+    auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (ec == std::errc() && end == digits.data() + digits.size())
+      return v;
+  }
+  return strtoT<T>(std::string(s));
+}
 
 std::string shown(std::string_view token) {
   std::string s(token.substr(0, 40));
@@ -83,7 +104,7 @@ template <class T> bool parseNumbers(std::string_view line, int count, T *out, s
       *error = "'" + shown(tokens[k]) + "' is not a decimal number";
       return false;
     }
-    T v = convert<T>(std::string(tokens[k]));
+    T v = convert<T>(tokens[k]);
     if (!std::isfinite(v)) {
       *error = "'" + shown(tokens[k]) + "' is out of range";
       return false;
@@ -91,6 +112,28 @@ template <class T> bool parseNumbers(std::string_view line, int count, T *out, s
     out[k] = v;
   }
   return true;
+}
+
+namespace {
+
+void appendGeneral(std::string &line, double v, int digits) {
+  if (std::isinf(v)) {
+    line += "inf";
+    return;
+  }
+  char buf[64];
+  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v == 0 ? 0.0 : v, std::chars_format::general, digits);
+  line.append(buf, ec == std::errc() ? end : buf);
+}
+
+} // namespace
+
+void appendNumber(std::string &line, float v) { appendGeneral(line, static_cast<double>(v), 9); }
+void appendNumber(std::string &line, double v) { appendGeneral(line, v, 17); }
+void appendNumber(std::string &line, long double v) {
+  char buf[80];
+  std::snprintf(buf, sizeof buf, std::isinf(v) ? "inf" : "%.17Lg", v == 0 ? 0 : v);
+  line += buf;
 }
 
 template bool parseNumbers<float>(std::string_view, int, float *, std::string *);

@@ -124,6 +124,12 @@ TEST_CASE("robust: query answers every line in order and flushes before each err
     CHECK(r.status == 1);
     CHECK(lines(r.out) == want);
   }
+  // A last line without its newline is answered too, a NUL in a line is
+  // not a number, and a CR before the newline is a blank.
+  const char raw[] = "1 2\0 3 4 5 6\n-1 1 1 1 0 0\r\n-1 1 1 1 0 0";
+  ToolRun r = runTool("query '" + scene.string() + "'", std::string(raw, sizeof raw - 1), /*merge=*/true);
+  CHECK(r.status == 1);
+  CHECK(lines(r.out) == std::vector<std::string>{"nan", "csgc: error: <stdin>:1: '2?' is not a decimal number", "1", "1"});
 }
 
 TEST_CASE("robust: csgc check on files past each limit", "[robust][tool]") {
