@@ -36,7 +36,7 @@ Command addRepl(CLI::App &app) {
       return 1;
     if (opt.interactive)
       return repl::runInteractive(session, a->history.empty() ? repl::defaultHistoryPath() : a->history);
-    return repl::runStream(session, std::cin);
+    return repl::runStream(session, stdin);
   };
 }
 

@@ -89,11 +89,18 @@ int runInteractive(Repl &repl, const std::string &historyPath) {
   return 0;
 }
 
-int runStream(Repl &repl, std::istream &in) {
+int runStream(Repl &repl, std::FILE *in) {
   std::string line;
   bool more = true;
-  while (more && std::getline(in, line))
+  char *buf = nullptr;
+  size_t cap = 0;
+  for (ssize_t n; more && (n = ::getline(&buf, &cap, in)) >= 0;) {
+    if (n > 0 && buf[n - 1] == '\n')
+      --n;
+    line.assign(buf, static_cast<size_t>(n));
     more = repl.handleLine(line);
+  }
+  std::free(buf);
   if (more)
     repl.finishInput();
   std::cout.flush();
