@@ -7,7 +7,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <vector>
 
 namespace csgc::driver {
@@ -106,39 +105,13 @@ template <class T> bool normalize(T d[3]) {
   return true;
 }
 
-// Lines of stdin, without their newline, by getline(3): one stdio lock a
-// line. (std::getline on std::cin, synchronized with stdio, reads a
-// character a call, and once the JIT's compile threads exist each call
-// takes stdio's lock: 1,000,000 rays of the showcase took 4.36 s with the
-// JIT against 2.52 s with the interpreter, most of it in getc and ungetc.)
-class StdinLines {
-public:
-  StdinLines() = default;
-  StdinLines(const StdinLines &) = delete;
-  StdinLines &operator=(const StdinLines &) = delete;
-  ~StdinLines() { std::free(buf_); }
-  bool next(std::string &text) {
-    ssize_t n = ::getline(&buf_, &cap_, stdin);
-    if (n < 0)
-      return false;
-    if (n > 0 && buf_[n - 1] == '\n')
-      --n;
-    text.assign(buf_, static_cast<size_t>(n));
-    return true;
-  }
-
-private:
-  char *buf_ = nullptr;
-  size_t cap_ = 0;
-};
-
 template <class T> int runQueries(const Engine<T> &engine, const QueryArgs &args) {
   int status = 0;
   std::string text;
   long lineNo = 0;
   const T tmin = static_cast<T>(args.tmin);
   std::vector<Answer<T>> crossings;
-  StdinLines lines;
+  LineReader lines(stdin);
   while (lines.next(text)) {
     ++lineNo;
     if (isBlankQueryLine(text))

@@ -73,6 +73,18 @@ std::string shown(std::string_view token) {
 
 } // namespace
 
+LineReader::~LineReader() { std::free(buf_); }
+
+bool LineReader::next(std::string &line) {
+  ssize_t n = ::getline(&buf_, &cap_, in_);
+  if (n < 0)
+    return false;
+  if (n > 0 && buf_[n - 1] == '\n')
+    --n;
+  line.assign(buf_, static_cast<size_t>(n));
+  return true;
+}
+
 bool isBlankQueryLine(std::string_view line) {
   for (char ch : line) {
     if (ch == '#')

@@ -4,10 +4,32 @@
 // %.9g (float) and %.17g (double, long double: %.17Lg).
 #pragma once
 
+#include <cstddef>
+#include <cstdio>
 #include <string>
 #include <string_view>
 
 namespace csgc::driver {
+
+// The lines of a C stream, without their newline (a last line without one
+// too), by getline(3): one stdio lock a line. (std::getline on a
+// stdio-synchronized std::cin reads a character a call, and once the JIT's
+// compile threads exist each call takes stdio's lock: a million rays
+// through `csgc query` took 5.1-5.6 s with the JIT, 3.0 s with the
+// interpreter, most of it in getc and ungetc.)
+class LineReader {
+public:
+  explicit LineReader(std::FILE *in) : in_(in) {}
+  LineReader(const LineReader &) = delete;
+  LineReader &operator=(const LineReader &) = delete;
+  ~LineReader();
+  bool next(std::string &line);
+
+private:
+  std::FILE *in_;
+  char *buf_ = nullptr;
+  size_t cap_ = 0;
+};
 
 // Whether the line carries no query (blank, or a comment starting with '#').
 bool isBlankQueryLine(std::string_view line);

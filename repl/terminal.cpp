@@ -1,6 +1,8 @@
 // terminal.cpp: libedit's readline interface around a Repl.
 #include "repl/terminal.h"
 
+#include "driver/query_line.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -92,15 +94,9 @@ int runInteractive(Repl &repl, const std::string &historyPath) {
 int runStream(Repl &repl, std::FILE *in) {
   std::string line;
   bool more = true;
-  char *buf = nullptr;
-  size_t cap = 0;
-  for (ssize_t n; more && (n = ::getline(&buf, &cap, in)) >= 0;) {
-    if (n > 0 && buf[n - 1] == '\n')
-      --n;
-    line.assign(buf, static_cast<size_t>(n));
+  driver::LineReader lines(in);
+  while (more && lines.next(line))
     more = repl.handleLine(line);
-  }
-  std::free(buf);
   if (more)
     repl.finishInput();
   std::cout.flush();

@@ -17,9 +17,7 @@ std::string defaultHistoryPath();
 // session's prompt, and keeps the history file. Returns the exit status (0).
 int runInteractive(Repl &repl, const std::string &historyPath);
 
-// Reads lines from `in` (by getline(3): one stdio lock a line, where
-// std::getline on a stdio-synchronized std::cin takes it for every
-// character once the JIT's threads exist) until :quit or end of input.
+// Reads lines from `in` (driver::LineReader) until :quit or end of input.
 // Returns 1 if any statement, query or command failed, else 0.
 int runStream(Repl &repl, std::FILE *in);
 
