@@ -91,7 +91,6 @@ template <> struct Engine<long double> {
   }
 };
 
-
 // Scales by the largest component first so that no square overflows.
 template <class T> bool normalize(T d[3]) {
   T m = std::max({std::fabs(d[0]), std::fabs(d[1]), std::fabs(d[2])});
