@@ -51,9 +51,12 @@ struct Kernels {
   Function *convexBegin, *convexAdd, *convexEnd;
   Function *unite, *intersect, *subtract;
   Function *firstCrossing, *crossingList, *pastCrossing;
-  Function *tableSpheres, *tablePolys, *tableNormal, *windowedFirst, *tableFirstSpheres, *tableFirstPolys;
-  Function *tableCrossingsSpheres, *tableCrossingsPolys;
-  Function *tablePacketSpheres, *tablePacketPolys; // for this precision's packet width
+  // The table walks by kernels::TableKind; the packets' for this
+  // precision's packet width.
+  static constexpr int kTableKinds = 3;
+  Function *tableUnion[kTableKinds], *tableFirst[kTableKinds], *tableCrossings[kTableKinds];
+  Function *tablePacket[kTableKinds];
+  Function *tableNormal, *windowedFirst;
   Function *packetLeaf, *packetUnite, *packetIntersect, *packetSubtract, *packetFirst; // the same
 };
 
@@ -231,25 +234,32 @@ private:
         {"first_crossing", &k.firstCrossing},
         {"crossing_list", &k.crossingList},
         {"past_crossing", &k.pastCrossing},
-        {"table_spheres", &k.tableSpheres},
-        {"table_polys", &k.tablePolys},
         {"table_normal", &k.tableNormal},
         {"windowed_first", &k.windowedFirst},
-        {"table_first_spheres", &k.tableFirstSpheres},
-        {"table_first_polys", &k.tableFirstPolys},
-        {"table_crossings_spheres", &k.tableCrossingsSpheres},
-        {"table_crossings_polys", &k.tableCrossingsPolys},
     };
     for (auto &[base, slot] : all)
       if (Error e = get(base, *slot))
         return e;
     const std::string w = "_w" + std::to_string(width);
-    std::pair<std::string, Function **> packet[] = {
-        {"table_packet_spheres", &k.tablePacketSpheres}, {"table_packet_polys", &k.tablePacketPolys},
-        {"packet_leaf", &k.packetLeaf},                  {"packet_union", &k.packetUnite},
-        {"packet_intersection", &k.packetIntersect},     {"packet_difference", &k.packetSubtract},
+    std::vector<std::pair<std::string, Function **>> packet = {
+        {"packet_leaf", &k.packetLeaf},
+        {"packet_union", &k.packetUnite},
+        {"packet_intersection", &k.packetIntersect},
+        {"packet_difference", &k.packetSubtract},
         {"packet_first", &k.packetFirst},
     };
+    static_assert(kernels::kTableSpheres == 0 && kernels::kTablePolys == 1 && kernels::kTableRounds == 2);
+    const char *kinds[Kernels::kTableKinds] = {"spheres", "polys", "rounds"};
+    for (int i = 0; i < Kernels::kTableKinds; ++i) {
+      const std::string kind = kinds[i];
+      if (Error e = get(("table_" + kind).c_str(), k.tableUnion[i]))
+        return e;
+      if (Error e = get(("table_first_" + kind).c_str(), k.tableFirst[i]))
+        return e;
+      if (Error e = get(("table_crossings_" + kind).c_str(), k.tableCrossings[i]))
+        return e;
+      packet.push_back({"table_packet_" + kind, &k.tablePacket[i]});
+    }
     for (auto &[base, slot] : packet)
       if (Error e = get((base + w).c_str(), *slot))
         return e;
@@ -663,8 +673,9 @@ private:
         cast<Constant>(int32(t.depth)),
         cast<Constant>(int32(t.firstPart)),
         cast<Constant>(int32(static_cast<int>(t.parts.size()))),
+        bytes(t.axes.data(), t.axes.size() * sizeof(t.axes[0]), ".axes", true),
     };
-    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32});
+    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32, ptr});
     tableOf[i] = new GlobalVariable(M, ty, true, GlobalValue::PrivateLinkage, ConstantStruct::get(ty, fields), base);
     tableInfo[i] = {t.kind, t.firstPart, static_cast<int>(t.parts.size()), t.scratchBytes(),
                     kernels::tableFirstScratchBytes<R>(t.depth)};
@@ -692,7 +703,7 @@ private:
       frameTooLarge = std::max(frameTooLarge, frameBytes + need);
     scratch->setAlignment(Align(16));
     Value *firstOnly = i == S.root ? evalFirstOnly : int32(0);
-    Function *walk = info.kind == kernels::kTableSpheres ? k.tableSpheres : k.tablePolys;
+    Function *walk = k.tableUnion[info.kind];
     Value *wlo = i == S.root ? lit(-INFINITY) : evalWlo, *whi = i == S.root ? lit(INFINITY) : evalWhi;
     return B.CreateCall(walk, {table, rayO, rayD, evalTmin, firstOnly, wlo, whi, extent(), dest, scratch});
   }
@@ -2157,7 +2168,7 @@ private:
   Value *firstOf(Function *eval, Value *o, Value *d, Value *tmin, Value *tag, Value *entering) {
     if (S.root >= 0 && tableOf[S.root]) { // the scene is one table union
       Value *scratch = rootTableScratch("table.first");
-      Function *walk = tableInfo[S.root].kind == kernels::kTableSpheres ? k.tableFirstSpheres : k.tableFirstPolys;
+      Function *walk = k.tableFirst[tableInfo[S.root].kind];
       return B.CreateCall(walk, {tableOf[S.root], o, d, tmin, extent(), tag, entering, scratch});
     }
     Value *spans = stackArray(spanTy, rootCapacity(), "spans");
@@ -2229,8 +2240,7 @@ private:
     Value *cap = F->getArg(4);
     if (S.root >= 0 && tableOf[S.root]) { // the scene is one table union
       Value *scratch = rootTableScratch("table.crossings");
-      Function *walk =
-          tableInfo[S.root].kind == kernels::kTableSpheres ? k.tableCrossingsSpheres : k.tableCrossingsPolys;
+      Function *walk = k.tableCrossings[tableInfo[S.root].kind];
       // The kernel writes t, entering and the tag (in the leaf field) of
       // the first `cap`; here the tags become normals and leaf ids.
       Value *total = B.CreateCall(walk, {tableOf[S.root], o, d, tmin, extent(), out, cap, scratch});
@@ -2294,7 +2304,7 @@ private:
       // (kernels::tablePacketFirst), then each lane's answer.
       Value *ts = stackArray(T, width, "t.lanes"), *tags = stackArray(i32, width, "tag.lanes");
       Value *ents = stackArray(i32, width, "entering.lanes");
-      Function *walk = tableInfo[S.root].kind == kernels::kTableSpheres ? k.tablePacketSpheres : k.tablePacketPolys;
+      Function *walk = k.tablePacket[tableInfo[S.root].kind];
       // (scratch: for lanes left to kernels::tableFirst)
       B.CreateCall(walk, {tableOf[S.root], rays, tmin, extent(), ts, tags, ents, rootTableScratch("table.first")});
       return [=, this](Value *i) {

@@ -469,6 +469,7 @@ private:
         else
           add(t.polys.data(), t.polys.size(), ".items");
         add(t.parts.data(), t.parts.size(), ".parts");
+        add(t.axes.data(), t.axes.size(), ".axes");
       }
     };
     if (f32) {

@@ -11,7 +11,7 @@ int tableKind(const ir::Scene &scene, int index) {
   const ir::Node &n = scene.nodes[index];
   if (n.kind != ir::NodeKind::Union || n.bvh.empty() || n.children.size() < kTableMinItems)
     return -1;
-  bool spheres = true, polys = true;
+  bool spheres = true, polys = true, rounds = true;
   int lo = scene.partCount(), hi = 0;
   size_t parts = 0;
   for (int c : n.children) {
@@ -22,8 +22,13 @@ int tableKind(const ir::Scene &scene, int index) {
     if (leaf.mapped || leaf.parts.empty())
       return -1;
     spheres = spheres && leaf.parts.size() == 1 && leaf.parts[0].kind == ir::PartKind::Sphere;
-    polys = polys && std::all_of(leaf.parts.begin(), leaf.parts.end(),
-                                 [](const ir::Part &p) { return p.kind == ir::PartKind::HalfSpace; });
+    auto halfSpace = [](const ir::Part &p) { return p.kind == ir::PartKind::HalfSpace; };
+    polys = polys && std::all_of(leaf.parts.begin(), leaf.parts.end(), halfSpace);
+    // A round: one cylinder or cone first (as cylinder() lowers), bounded.
+    const ir::PartKind first = leaf.parts[0].kind;
+    rounds = rounds && !leaf.unbounded &&
+             (first == ir::PartKind::InfiniteCylinder || first == ir::PartKind::Cone) &&
+             std::all_of(leaf.parts.begin() + 1, leaf.parts.end(), halfSpace);
     lo = std::min(lo, leaf.firstPart);
     hi = std::max(hi, leaf.firstPart + static_cast<int>(leaf.parts.size()));
     parts += leaf.parts.size();
@@ -32,7 +37,10 @@ int tableKind(const ir::Scene &scene, int index) {
   // must be one run (they are, for children written one after another).
   if (static_cast<size_t>(hi - lo) != parts)
     return -1;
-  return spheres ? kernels::kTableSpheres : polys ? kernels::kTablePolys : -1;
+  return spheres  ? kernels::kTableSpheres
+         : polys  ? kernels::kTablePolys
+         : rounds ? kernels::kTableRounds
+                  : -1;
 }
 
 size_t unrolledLeaves(const ir::Scene &scene) {
@@ -55,6 +63,8 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
   for (int c : n.children)
     partCount += scene.leaves[scene.nodes[c].leaf].parts.size();
   t.parts.resize(partCount);
+  if (t.kind == kernels::kTableRounds)
+    t.axes.resize(partCount); // (half-spaces' entries stay kRoundHalfSpace)
   for (int c : n.children) {
     const ir::Leaf &leaf = scene.leaves[scene.nodes[c].leaf];
     for (size_t i = 0; i < leaf.parts.size(); ++i) {
@@ -64,6 +74,13 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
         q.a[k] = static_cast<T>(p.a[k]);
       q.s = static_cast<T>(p.s);
       q.leaf = leaf.id;
+      if (p.kind == ir::PartKind::InfiniteCylinder || p.kind == ir::PartKind::Cone) { // as the interpreter's PartT
+        kernels::TableAxis<T> &x = t.axes[leaf.firstPart + i - t.firstPart];
+        for (int k = 0; k < 3; ++k)
+          x.b[k] = static_cast<T>(p.b[k]);
+        x.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(kernels::coneSin(p.s)) : T(0);
+        x.kind = p.kind == ir::PartKind::Cone ? kernels::kRoundCone : kernels::kRoundCylinder;
+      }
       q.pairNext = i + 1 < leaf.parts.size() && ir::oppositePlanes(p, leaf.parts[i + 1]);
       if (q.pairNext) { // the pair's second half-space is read from the first
         kernels::TablePart<T> &r = t.parts[leaf.firstPart + i + 1 - t.firstPart];

@@ -1,7 +1,8 @@
 // tables.h: which unions the code generator emits as tables, and the tables.
 //
 // A union with a BVH whose children are many plain leaves of one kind
-// (spheres, or leaves of half-spaces only, none mapped) becomes constant data
+// (spheres, leaves of half-spaces only, or rounds: a cylinder or cone nappe
+// cut by half-spaces; none mapped) becomes constant data
 // (runtime/kernels/table_union.h) walked by one kernel, instead of unrolled
 // code: its code and compile time stay the same whatever the number of
 // children. Object files carry the data; the JIT builds it once per
@@ -32,8 +33,8 @@ namespace csgc::jit {
 constexpr size_t kTableMinItems = 8;
 constexpr size_t kPacketTableMinItems = 64;
 
-// kernels::kTableSpheres or kTablePolys when node `index` is emitted as a
-// table, else -1.
+// kernels::kTableSpheres, kTablePolys or kTableRounds when node `index` is
+// emitted as a table, else -1.
 int tableKind(const ir::Scene &scene, int index);
 
 // Arrays on whole cache lines (as the code generator's constants are), so
@@ -54,8 +55,9 @@ template <class T> struct TableData {
   int32_t kind = kernels::kTableSpheres;
   TableArray<kernels::TableNode<T>> nodes;
   TableArray<kernels::TableSphere<T>> spheres; // kind kTableSpheres
-  TableArray<kernels::TablePoly> polys;        // kind kTablePolys
+  TableArray<kernels::TablePoly> polys;        // kinds kTablePolys and kTableRounds
   TableArray<kernels::TablePart<T>> parts;
+  TableArray<kernels::TableAxis<T>> axes; // kind kTableRounds: one per part
   bool framed = false;
   kernels::TableFrame<T> frame{};
   T box[6]; // the BVH root's box
@@ -74,7 +76,7 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index);
 template <class T> using SceneTables = std::vector<std::unique_ptr<const TableData<T>>>;
 template <class T> SceneTables<T> buildTables(const ir::Scene &scene);
 
-// The symbol of array `field` (".nodes", ".items" or ".parts") of node
+// The symbol of array `field` (".nodes", ".items", ".parts", ".axes") of node
 // `node`'s table in a module of entry points named <prefix>_..._<f32|f64>.
 std::string tableSymbol(const std::string &prefix, size_t node, bool f32, const char *field);
 

@@ -16,16 +16,18 @@ CSGC_TABLE_WALKS(float, f32)
 CSGC_TABLE_PACKET(double, f64, 2)
 CSGC_TABLE_PACKET(float, f32, 4)
 
+// Every walk of one kind of table, for the list.
+#define CSGC_HOST_WALKS_OF(name)                                                                    \
+  CSGC_HOST_WALK(csgc_k_table_##name##_f64), CSGC_HOST_WALK(csgc_k_table_first_##name##_f64),       \
+      CSGC_HOST_WALK(csgc_k_table_crossings_##name##_f64), CSGC_HOST_WALK(csgc_k_table_##name##_f32), \
+      CSGC_HOST_WALK(csgc_k_table_first_##name##_f32), CSGC_HOST_WALK(csgc_k_table_crossings_##name##_f32), \
+      CSGC_HOST_WALK(csgc_k_table_packet_##name##_w2_f64), CSGC_HOST_WALK(csgc_k_table_packet_##name##_w4_f32)
+
 extern "C" {
 extern const csgc_host_walk csgc_host_walks[] = {
-    CSGC_HOST_WALK(csgc_k_table_spheres_f64),       CSGC_HOST_WALK(csgc_k_table_polys_f64),
-    CSGC_HOST_WALK(csgc_k_table_first_spheres_f64), CSGC_HOST_WALK(csgc_k_table_first_polys_f64),
-    CSGC_HOST_WALK(csgc_k_table_spheres_f32),       CSGC_HOST_WALK(csgc_k_table_polys_f32),
-    CSGC_HOST_WALK(csgc_k_table_first_spheres_f32), CSGC_HOST_WALK(csgc_k_table_first_polys_f32),
-    CSGC_HOST_WALK(csgc_k_table_crossings_spheres_f64), CSGC_HOST_WALK(csgc_k_table_crossings_polys_f64),
-    CSGC_HOST_WALK(csgc_k_table_crossings_spheres_f32), CSGC_HOST_WALK(csgc_k_table_crossings_polys_f32),
-    CSGC_HOST_WALK(csgc_k_table_packet_spheres_w2_f64), CSGC_HOST_WALK(csgc_k_table_packet_polys_w2_f64),
-    CSGC_HOST_WALK(csgc_k_table_packet_spheres_w4_f32), CSGC_HOST_WALK(csgc_k_table_packet_polys_w4_f32),
+    CSGC_HOST_WALKS_OF(spheres),
+    CSGC_HOST_WALKS_OF(polys),
+    CSGC_HOST_WALKS_OF(rounds),
 };
 extern const int csgc_host_walk_count = sizeof csgc_host_walks / sizeof csgc_host_walks[0];
 }

@@ -24,60 +24,45 @@ CSGC_SAME_CROSSING(float, csgc_crossing_f32)
 CSGC_SAME_CROSSING(double, csgc_crossing_f64)
 #undef CSGC_SAME_CROSSING
 
-#define CSGC_TABLE_WALKS(T, S)                                                                \
-                                                              \
-  extern "C" int32_t csgc_k_table_spheres_##S(const void *u, const T *o, const T *d, T tmin,    \
-                                              int32_t firstOnly, T wlo, T whi, T extent,       \
-                                              void *out, void *scratch) {                      \
-    return tableUnion<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin,     \
-                                        firstOnly != 0, wlo, whi, extent,                      \
-                                        static_cast<Span<T> *>(out), scratch);                 \
+// The walks of one kind of table (table_union.h's TableKind), named
+// csgc_k_table_<kind>_<precision> and so on.
+#define CSGC_TABLE_WALKS_OF(T, S, name, Kind)                                                 \
+  extern "C" int32_t csgc_k_table_##name##_##S(const void *u, const T *o, const T *d, T tmin,  \
+                                               int32_t firstOnly, T wlo, T whi, T extent,      \
+                                               void *out, void *scratch) {                     \
+    return tableUnion<T, Kind>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, firstOnly != 0, \
+                               wlo, whi, extent, static_cast<Span<T> *>(out), scratch);       \
   }                                                                                           \
-  extern "C" int32_t csgc_k_table_polys_##S(const void *u, const T *o, const T *d, T tmin,      \
-                                            int32_t firstOnly, T wlo, T whi, T extent,         \
-                                            void *out, void *scratch) {                        \
-    return tableUnion<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin,       \
-                                      firstOnly != 0, wlo, whi, extent,                        \
-                                      static_cast<Span<T> *>(out), scratch);                   \
+  extern "C" T csgc_k_table_first_##name##_##S(const void *u, const T *o, const T *d, T tmin,  \
+                                               T extent, int32_t *tag, int32_t *entering,      \
+                                               void *scratch) {                                \
+    return tableFirst<T, Kind>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag,  \
+                               entering, scratch);                                            \
   }                                                                                           \
-  extern "C" T csgc_k_table_first_spheres_##S(const void *u, const T *o, const T *d, T tmin, T extent,   \
-                                              int32_t *tag, int32_t *entering, void *scratch) {    \
-    return tableFirst<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag, \
-                                        entering, scratch);                                          \
-  }                                                                                           \
-  extern "C" T csgc_k_table_first_polys_##S(const void *u, const T *o, const T *d, T tmin, T extent,     \
-                                            int32_t *tag, int32_t *entering, void *scratch) {      \
-    return tableFirst<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, tag,   \
-                                      entering, scratch);                                            \
-  }                                                                                           \
-  extern "C" int32_t csgc_k_table_crossings_spheres_##S(const void *u, const T *o, const T *d, T tmin,  \
-                                                        T extent, void *out, int32_t cap,          \
-                                                        void *scratch) {                           \
-    return tableCrossings<T, kTableSpheres>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent, \
-                                            static_cast<TableCrossing<T> *>(out), cap, scratch);     \
-  }                                                                                           \
-  extern "C" int32_t csgc_k_table_crossings_polys_##S(const void *u, const T *o, const T *d, T tmin,    \
-                                                      T extent, void *out, int32_t cap,            \
-                                                      void *scratch) {                             \
-    return tableCrossings<T, kTablePolys>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent,   \
-                                          static_cast<TableCrossing<T> *>(out), cap, scratch);       \
+  extern "C" int32_t csgc_k_table_crossings_##name##_##S(const void *u, const T *o, const T *d, \
+                                                         T tmin, T extent, void *out,         \
+                                                         int32_t cap, void *scratch) {        \
+    return tableCrossings<T, Kind>(*static_cast<const TableUnion<T> *>(u), o, d, tmin, extent,  \
+                                   static_cast<TableCrossing<T> *>(out), cap, scratch);       \
   }
+#define CSGC_TABLE_WALKS(T, S)                                                                \
+  CSGC_TABLE_WALKS_OF(T, S, spheres, kTableSpheres)                                           \
+  CSGC_TABLE_WALKS_OF(T, S, polys, kTablePolys)                                               \
+  CSGC_TABLE_WALKS_OF(T, S, rounds, kTableRounds)
 
 // A packet of W lanes through a scene that is one table union
 // (table_packet.h): csgc_k_table_packet_<kind>_w<W>_<precision>.
-#define CSGC_TABLE_PACKET(T, S, W)                                                            \
-  extern "C" void csgc_k_table_packet_spheres_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
-                                                         T *t, int32_t *tag, int32_t *entering, \
-                                                         void *scratch) {                      \
-    tablePacketFirst<T, kTableSpheres, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
-                                          entering, scratch);                                 \
-  }                                                                                           \
-  extern "C" void csgc_k_table_packet_polys_w##W##_##S(const void *u, const T *rays, T tmin, T extent, \
-                                                       T *t, int32_t *tag, int32_t *entering, \
-                                                       void *scratch) {                        \
-    tablePacketFirst<T, kTablePolys, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
-                                        entering, scratch);                                   \
+#define CSGC_TABLE_PACKET_OF(T, S, W, name, Kind)                                             \
+  extern "C" void csgc_k_table_packet_##name##_w##W##_##S(const void *u, const T *rays, T tmin, \
+                                                          T extent, T *t, int32_t *tag,        \
+                                                          int32_t *entering, void *scratch) {  \
+    tablePacketFirst<T, Kind, W>(*static_cast<const TableUnion<T> *>(u), rays, tmin, extent, t, tag, \
+                                 entering, scratch);                                          \
   }
+#define CSGC_TABLE_PACKET(T, S, W)                                                            \
+  CSGC_TABLE_PACKET_OF(T, S, W, spheres, kTableSpheres)                                       \
+  CSGC_TABLE_PACKET_OF(T, S, W, polys, kTablePolys)                                           \
+  CSGC_TABLE_PACKET_OF(T, S, W, rounds, kTableRounds)
 
 // The walks compiled into csgc (host_walks.cpp, and host_packets.cpp for
 // the packet widths of AVX2 and AVX-512 hosts), by name, for the JIT.

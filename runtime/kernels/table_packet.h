@@ -148,6 +148,33 @@ template <class T, int W> struct PacketLines {
   }
 };
 
+// detail::stableRoots(a, b, c, sqrt(term)) lane by lane: q = -(b +
+// copysign(sqrt(term), b)), the roots c / q and q / a, a double root at 0
+// where q is 0.
+template <class T, int W>
+[[gnu::always_inline]] inline void packetRoots(const typename PacketLines<T, W>::V &a,
+                                               const typename PacketLines<T, W>::V &b,
+                                               const typename PacketLines<T, W>::V &c,
+                                               const typename PacketLines<T, W>::V &term,
+                                               typename PacketLines<T, W>::V &t0, typename PacketLines<T, W>::V &t1) {
+  using V = typename PacketLines<T, W>::V;
+  using I = typename PacketLines<T, W>::I;
+  using Int = typename PacketLines<T, W>::Int;
+  V root;
+#if defined(__clang__) && __clang_major__ >= 18
+  root = __builtin_elementwise_sqrt(term);
+#else
+  for (int l = 0; l < W; ++l)
+    root[l] = std::sqrt(term[l]);
+#endif
+  const I sign = I{} + Int(Int(1) << (8 * sizeof(T) - 1));
+  const V q = -(b + V((I(root) & ~sign) | (I(b) & sign)));
+  const V r0 = c / q, r1 = q / a;
+  const I zero = q == 0;
+  t0 = zero != 0 ? V{} : (r0 < r1 ? r0 : r1);
+  t1 = zero != 0 ? V{} : (r0 > r1 ? r0 : r1);
+}
+
 // sphereInterval() of the ball (c, r) for every lane's line (o[k], d[k]: the
 // lanes' coordinates) at once, with the same operations lane by lane, so the
 // same roots: bit l of the result set where lane l's line meets the ball.
@@ -159,7 +186,6 @@ template <class T, int W>
   using Lines = PacketLines<T, W>;
   using V = typename Lines::V;
   using I = typename Lines::I;
-  using Int = typename Lines::Int;
   const V f0 = o[0] - cx, f1 = o[1] - cy, f2 = o[2] - cz;
   const V dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   const V b = f0 * d[0] + f1 * d[1] + f2 * d[2];
@@ -168,56 +194,24 @@ template <class T, int W>
   const V disc = r * r - (g0 * g0 + g1 * g1 + g2 * g2);
   const I met = disc >= 0;
   const V c = (f0 * f0 + f1 * f1 + f2 * f2) - r * r;
-  const V term = dd * disc;
-  V root;
-#if defined(__clang__) && __clang_major__ >= 18
-  root = __builtin_elementwise_sqrt(term);
-#else
-  for (int l = 0; l < W; ++l)
-    root[l] = std::sqrt(term[l]);
-#endif
-  // detail::stableRoots: q = -(b + copysign(root, b)); a double root at 0
-  // where q is 0.
-  const I sign = I{} + Int(Int(1) << (8 * sizeof(T) - 1));
-  const V q = -(b + V((I(root) & ~sign) | (I(b) & sign)));
-  const V r0 = c / q, r1 = q / dd;
-  const I zero = q == 0;
-  t0 = zero != 0 ? V{} : (r0 < r1 ? r0 : r1);
-  t1 = zero != 0 ? V{} : (r0 > r1 ? r0 : r1);
+  packetRoots<T, W>(dd, b, c, dd * disc, t0, t1);
   return Lines::bits(met);
 }
 
-// detail::polySpan() of a child made of half-spaces for every lane's line
-// at once, with the same operations lane by lane (halfSpaceFrom's cases as
-// selects, convexAdd's as blends), so the same span: bit l of the result
-// set where lane l's line meets the child (of the lanes in `lanes`), its
-// span then t0[l], t1[l], tag0[l], tag1[l].
-template <class T, int W>
-[[gnu::always_inline]] inline uint32_t packetPoly(const TableUnion<T> &u, const TablePoly &item,
-                                                  const typename PacketLines<T, W>::V o[3],
-                                                  const typename PacketLines<T, W>::V d[3], uint32_t lanes, T extent,
-                                                  typename PacketLines<T, W>::V &t0, typename PacketLines<T, W>::V &t1,
-                                                  typename PacketLines<T, W>::I &tag0,
-                                                  typename PacketLines<T, W>::I &tag1) {
-  using Lines = PacketLines<T, W>;
-  using V = typename Lines::V;
-  using I = typename Lines::I;
-  using Int = typename Lines::Int;
-  const T inf = std::numeric_limits<T>::infinity();
-  t0 = V{} - inf;
-  t1 = V{} + inf;
-  tag0 = I{} - 1;
-  tag1 = I{} - 1;
-  I alive = I{} - 1; // lanes none of whose half-spaces missed yet
-  // halfSpaceFrom(nd, dist) and convexAdd of its interval, lane by lane.
-  auto add = [&](const V &nd, const V &dist, Int tag) CSGC_INLINE {
-    const I zero = nd == 0, up = nd > 0, inside = dist >= 0;
-    const V q = dist / nd;
-    V a = up != 0 ? V{} - inf : q, b = up != 0 ? q : V{} + inf;
-    a = zero != 0 ? (inside != 0 ? V{} - inf : V{} + inf) : a;
-    b = zero != 0 ? (inside != 0 ? V{} + inf : V{} - inf) : b;
-    const I ok = zero != 0 ? inside : I(a < b);
-    a = ok != 0 ? a : V{} + inf; // setMiss
+// W lanes' spans of a convex child being formed, as convexBegin and
+// convexAdd form one (t0, t1, tag0, tag1 lane by lane), and the lanes none
+// of whose parts missed yet.
+template <class T, int W> struct PacketConvex {
+  using V = typename PacketLines<T, W>::V;
+  using I = typename PacketLines<T, W>::I;
+  using Int = typename PacketLines<T, W>::Int;
+  V t0 = V{} - std::numeric_limits<T>::infinity(), t1 = V{} + std::numeric_limits<T>::infinity();
+  I tag0 = I{} - 1, tag1 = I{} - 1, alive = I{} - 1;
+
+  // convexAdd of [a, b] (lanes where ok is 0 missed: setMiss's interval).
+  [[gnu::always_inline]] void add(V a, V b, const I &ok, Int tag) {
+    const T inf = std::numeric_limits<T>::infinity();
+    a = ok != 0 ? a : V{} + inf;
     b = ok != 0 ? b : V{} - inf;
     alive &= ok;
     const I enter = a > t0, exit = b < t1;
@@ -225,27 +219,123 @@ template <class T, int W>
     tag0 = enter != 0 ? I{} + tag : tag0;
     t1 = exit != 0 ? b : t1;
     tag1 = exit != 0 ? I{} + tag : tag1;
-  };
-  for (int32_t i = 0; i < item.count; ++i) {
-    const int32_t k = item.part + i;
-    const TablePart<T> &p = u.parts[k];
-    const Int tag = 2 * (u.firstPart + k);
-    const V nd = p.a[0] * d[0] + p.a[1] * d[1] + p.a[2] * d[2];
-    const V no = p.a[0] * o[0] + p.a[1] * o[1] + p.a[2] * o[2];
-    add(nd, p.s - no, tag);
-    if (p.pairNext) { // the opposite half-space of a slab: -nd and s' + n.o
-      add(-nd, u.parts[k + 1].s + no, tag + 2);
-      ++i;
-    }
-    if ((Lines::bits(alive) & lanes) == 0)
-      return 0;
   }
-  // convexEnd: not detail::spanShort.
-  const V a0 = t0 > -t0 ? t0 : -t0, a1 = t1 > -t1 ? t1 : -t1;
-  const V m = a0 > a1 ? a0 : a1;
-  const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (m > extent ? m : extent - V{});
-  const I isShort = !(t0 < t1) | ((m < inf) & (t1 - t0 <= tol));
-  return Lines::bits(alive & ~isShort) & lanes;
+  // halfSpaceFrom(nd, dist) and convexAdd of its interval, lane by lane.
+  [[gnu::always_inline]] void addHalfSpace(const V &nd, const V &dist, Int tag) {
+    const T inf = std::numeric_limits<T>::infinity();
+    const I zero = nd == 0, up = nd > 0, inside = dist >= 0;
+    const V q = dist / nd;
+    V a = up != 0 ? V{} - inf : q, b = up != 0 ? q : V{} + inf;
+    a = zero != 0 ? (inside != 0 ? V{} - inf : V{} + inf) : a;
+    b = zero != 0 ? (inside != 0 ? V{} + inf : V{} - inf) : b;
+    add(a, b, zero != 0 ? inside : I(a < b), tag);
+  }
+  // Half-space parts [first, end) of the table, as addHalfSpaces() adds
+  // them; false once no lane of `lanes` is alive.
+  [[gnu::always_inline]] bool addHalfSpaces(const TableUnion<T> &u, int32_t first, int32_t end, const V o[3],
+                                            const V d[3], uint32_t lanes) {
+    for (int32_t k = first; k < end; ++k) {
+      const TablePart<T> &p = u.parts[k];
+      const Int tag = 2 * (u.firstPart + k);
+      const V nd = p.a[0] * d[0] + p.a[1] * d[1] + p.a[2] * d[2];
+      const V no = p.a[0] * o[0] + p.a[1] * o[1] + p.a[2] * o[2];
+      addHalfSpace(nd, p.s - no, tag);
+      if (p.pairNext) { // the opposite half-space of a slab: -nd and s' + n.o
+        addHalfSpace(-nd, u.parts[k + 1].s + no, tag + 2);
+        ++k;
+      }
+      if ((PacketLines<T, W>::bits(alive) & lanes) == 0)
+        return false;
+    }
+    return true;
+  }
+  // convexEnd (not detail::spanShort): the lanes of `lanes` whose span is
+  // solid.
+  [[gnu::always_inline]] uint32_t end(uint32_t lanes, T extent) const {
+    const T inf = std::numeric_limits<T>::infinity();
+    const V a0 = t0 > -t0 ? t0 : -t0, a1 = t1 > -t1 ? t1 : -t1;
+    const V m = a0 > a1 ? a0 : a1;
+    const V tol = T(kToleranceUlps) * std::numeric_limits<T>::epsilon() * (m > extent ? m : extent - V{});
+    const I isShort = !(t0 < t1) | ((m < inf) & (t1 - t0 <= tol));
+    return PacketLines<T, W>::bits(alive & ~isShort) & lanes;
+  }
+};
+
+// detail::polySpan() of a child made of half-spaces for every lane's line
+// at once, with the same operations lane by lane (halfSpaceFrom's cases as
+// selects, convexAdd's as blends), so the same span: bit l of the result
+// set where lane l's line meets the child (of the lanes in `lanes`), its
+// span then s.t0[l], s.t1[l], s.tag0[l], s.tag1[l].
+template <class T, int W>
+[[gnu::always_inline]] inline uint32_t packetPoly(const TableUnion<T> &u, const TablePoly &item,
+                                                  const typename PacketLines<T, W>::V o[3],
+                                                  const typename PacketLines<T, W>::V d[3], uint32_t lanes, T extent,
+                                                  PacketConvex<T, W> &s) {
+  if (!s.addHalfSpaces(u, item.part, item.part + item.count, o, d, lanes))
+    return 0;
+  return s.end(lanes, extent);
+}
+
+// cylinderInterval() of the infinite cylinder through p along the unit u,
+// radius r, for every lane's line at once, with the same operations lane by
+// lane: the lanes whose line meets it (in a vector mask), [t0, t1] there.
+template <class T, int W>
+[[gnu::always_inline]] inline typename PacketLines<T, W>::I
+packetCylinder(const typename PacketLines<T, W>::V o[3], const typename PacketLines<T, W>::V d[3], const T p[3],
+               const T u[3], T r, typename PacketLines<T, W>::V &t0, typename PacketLines<T, W>::V &t1) {
+  using Lines = PacketLines<T, W>;
+  using V = typename Lines::V;
+  using I = typename Lines::I;
+  const T inf = std::numeric_limits<T>::infinity();
+  const V f0 = o[0] - p[0], f1 = o[1] - p[1], f2 = o[2] - p[2];
+  const V du = d[0] * u[0] + d[1] * u[1] + d[2] * u[2], fu = f0 * u[0] + f1 * u[1] + f2 * u[2];
+  const V dp0 = d[0] - du * u[0], dp1 = d[1] - du * u[1], dp2 = d[2] - du * u[2];
+  const V fp0 = f0 - fu * u[0], fp1 = f1 - fu * u[1], fp2 = f2 - fu * u[2];
+  const V a = dp0 * dp0 + dp1 * dp1 + dp2 * dp2;
+  const V c = (fp0 * fp0 + fp1 * fp1 + fp2 * fp2) - r * r;
+  const V b = fp0 * dp0 + fp1 * dp1 + fp2 * dp2;
+  const V k = b / a;
+  const V g0 = fp0 - k * dp0, g1 = fp1 - k * dp1, g2 = fp2 - k * dp2;
+  const V disc = r * r - (g0 * g0 + g1 * g1 + g2 * g2);
+  packetRoots<T, W>(a, b, c, a * disc, t0, t1);
+  const I parallel = a == 0; // the whole line or nothing
+  t0 = parallel != 0 ? V{} - inf : t0;
+  t1 = parallel != 0 ? V{} + inf : t1;
+  return parallel != 0 ? I(c <= 0) : I(disc >= 0);
+}
+
+// detail::roundSpan() for every lane's line at once: its cylinder by
+// packetCylinder(), a cone's nappe lane by lane (coneInterval), then its
+// half-spaces as packetPoly() adds them; the lanes of `lanes` that meet it.
+template <class T, int W>
+[[gnu::always_inline]] inline uint32_t packetRound(const TableUnion<T> &u, const TablePoly &item, const T o[W][3],
+                                                   const T d[W][3], const typename PacketLines<T, W>::V wo[3],
+                                                   const typename PacketLines<T, W>::V wd[3], uint32_t lanes, T extent,
+                                                   PacketConvex<T, W> &s) {
+  using Lines = PacketLines<T, W>;
+  using V = typename Lines::V;
+  using I = typename Lines::I;
+  const TablePart<T> &c = u.parts[item.part];
+  const TableAxis<T> &x = u.axes[item.part];
+  V t0 = V{}, t1 = V{};
+  I met = I{};
+  if (x.kind == kRoundCone) {
+    for (uint32_t m = lanes; m; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      T a, b;
+      met[l] = coneInterval(o[l], d[l], c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, x.sinA, a, b) ? -1 : 0;
+      t0[l] = a;
+      t1[l] = b;
+    }
+  } else {
+    met = packetCylinder<T, W>(wo, wd, c.a, x.b, c.s, t0, t1);
+  }
+  s.add(t0, t1, met, 2 * (u.firstPart + item.part));
+  if ((Lines::bits(s.alive) & lanes) == 0)
+    return 0;
+  if (!s.addHalfSpaces(u, item.part + 1, item.part + item.count, wo, wd, lanes))
+    return 0;
+  return s.end(lanes, extent);
 }
 
 template <class T, int W> struct PacketEntry {
@@ -424,7 +514,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
     if (!live)
       continue;
-    if (e.node < 0) { // an item: its span for each live lane (packetSphere, packetPoly)
+    if (e.node < 0) { // an item: its span for each live lane (packetSphere, packetPoly, packetRound)
       const int32_t k = -e.node - 1;
       if constexpr (Kind == kTableSpheres) {
         const TableSphere<T> &ball = static_cast<const TableSphere<T> *>(u.items)[k];
@@ -439,13 +529,15 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
             merge(l, s);
         }
       } else {
-        V t0, t1;
-        typename Lines::I g0, g1;
-        const uint32_t met = packetPoly<T, W>(u, static_cast<const TablePoly *>(u.items)[k], wo, wd, live, extent,
-                                              t0, t1, g0, g1);
+        PacketConvex<T, W> s;
+        uint32_t met;
+        if constexpr (Kind == kTablePolys)
+          met = packetPoly<T, W>(u, static_cast<const TablePoly *>(u.items)[k], wo, wd, live, extent, s);
+        else
+          met = packetRound<T, W>(u, static_cast<const TablePoly *>(u.items)[k], o, d, wo, wd, live, extent, s);
         for (uint32_t m = met; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
-          merge(l, Span<T>{t0[l], t1[l], int32_t(g0[l]), int32_t(g1[l])});
+          merge(l, Span<T>{s.t0[l], s.t1[l], int32_t(s.tag0[l]), int32_t(s.tag1[l])});
         }
       }
       continue;

@@ -3,8 +3,8 @@
 // Same rules as kernels.h (header-only, IEEE semantics; the caller hands in
 // the scratch, and only tableFirst() may take more from the heap, for lines
 // that meet unusually many children). The JIT emits a
-// large union whose children are all plain leaves of one kind (spheres, or
-// leaves of half-spaces only) as constant tables (a BVH over the children and
+// large union whose children are all plain leaves of one kind (TableKind:
+// spheres, leaves of half-spaces only, or rounds) as constant tables (a BVH over the children and
 // one record per child) and calls tableUnion() on them, so the generated code
 // and its compile time do not grow with the union. The walk is the
 // interpreter's (Interpreter::evalBvhUnion): nearest box first; where only the
@@ -47,8 +47,9 @@ template <class T> struct TableSphere {
   int32_t part;
 };
 
-// A union child made of half-spaces {x : a.x <= s}: its parts
-// [part, part + count) in the part table (relative to firstPart).
+// A union child made of half-spaces {x : a.x <= s} (kTablePolys), or of a
+// curved part and half-spaces (kTableRounds): its parts [part, part +
+// count) in the part table (relative to firstPart), the curved one first.
 struct TablePoly {
   int32_t part, count;
 };
@@ -69,7 +70,20 @@ template <class T> struct TableFrame {
   T c[3], h1;
 };
 
-enum TableKind : int32_t { kTableSpheres = 0, kTablePolys = 1 };
+// Spheres; leaves of half-spaces (cubes, polyhedra); "rounds": leaves of one
+// curved part, an infinite cylinder or a cone's nappe, then half-spaces
+// (OpenSCAD's cylinder and its frustum, the two mixed in one table).
+enum TableKind : int32_t { kTableSpheres = 0, kTablePolys = 1, kTableRounds = 2 };
+
+// Of a round child's parts (kTableRounds), by part index relative to
+// firstPart: which part it is, and a curved part's axis b and, for a cone,
+// sin of the half-angle (its TablePart's a is the axis point or the apex,
+// s the radius or the cosine), as the interpreter rounds them.
+enum RoundPart : int32_t { kRoundHalfSpace = 0, kRoundCylinder = 1, kRoundCone = 2 };
+template <class T> struct TableAxis {
+  T b[3], sinA;
+  int32_t kind; // RoundPart
+};
 
 template <class T> struct TableUnion {
   const TableNode<T> *nodes;
@@ -79,6 +93,7 @@ template <class T> struct TableUnion {
   const T *box;               // the BVH root's box: lo, then hi
   int32_t kind, nodeCount, itemCount, depth;
   int32_t firstPart, partCount;
+  const TableAxis<T> *axes; // kTableRounds: one per part; else null
 };
 
 template <class T> struct TableEntry {
@@ -100,14 +115,12 @@ template <class T> constexpr size_t tableScratchBytes(int32_t nodeCount, int32_t
 
 namespace detail {
 
-// The span of a child made of half-spaces, as the interpreter's leafSpan
-// forms it; false when the line misses it.
+// Parts [first, end) of a child, all half-spaces, into its span s, as the
+// interpreter's leafSpan adds them; false when the line misses one.
 template <class T>
-[[gnu::always_inline]] inline bool polySpan(const TableUnion<T> &u, const TablePoly &item, const T o[3], const T d[3], T extent,
-                     Span<T> &s) {
-  convexBegin(s);
-  for (int32_t i = 0; i < item.count; ++i) {
-    const int32_t k = item.part + i;
+[[gnu::always_inline]] inline bool addHalfSpaces(const TableUnion<T> &u, int32_t first, int32_t end, const T o[3],
+                                                 const T d[3], Span<T> &s) {
+  for (int32_t k = first; k < end; ++k) {
     const TablePart<T> &p = u.parts[k];
     const int32_t tag = 2 * (u.firstPart + k);
     T t0, t1;
@@ -120,13 +133,44 @@ template <class T>
       if (!halfSpaceFrom(-nd, u.parts[k + 1].s + no, t0, t1))
         return false;
       convexAdd(s, t0, t1, tag + 2);
-      ++i;
+      ++k;
       continue;
     }
     if (!halfSpaceInterval(o, d, p.a[0], p.a[1], p.a[2], p.s, t0, t1))
       return false;
     convexAdd(s, t0, t1, tag);
   }
+  return true;
+}
+
+// The span of a child made of half-spaces, as the interpreter's leafSpan
+// forms it; false when the line misses it.
+template <class T>
+[[gnu::always_inline]] inline bool polySpan(const TableUnion<T> &u, const TablePoly &item, const T o[3], const T d[3], T extent,
+                     Span<T> &s) {
+  convexBegin(s);
+  if (!addHalfSpaces(u, item.part, item.part + item.count, o, d, s))
+    return false;
+  return convexEnd(s, extent);
+}
+
+// The span of a round child (its curved part, then its half-spaces), as
+// the interpreter's leafSpan forms it; false when the line misses it.
+template <class T>
+[[gnu::always_inline]] inline bool roundSpan(const TableUnion<T> &u, const TablePoly &item, const T o[3],
+                                             const T d[3], T extent, Span<T> &s) {
+  const TablePart<T> &c = u.parts[item.part];
+  const TableAxis<T> &x = u.axes[item.part];
+  T t0, t1;
+  convexBegin(s);
+  const bool met = x.kind == kRoundCone
+                       ? coneInterval(o, d, c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, x.sinA, t0, t1)
+                       : cylinderInterval(o, d, c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, t0, t1);
+  if (!met)
+    return false;
+  convexAdd(s, t0, t1, 2 * (u.firstPart + item.part));
+  if (!addHalfSpaces(u, item.part + 1, item.part + item.count, o, d, s))
+    return false;
   return convexEnd(s, extent);
 }
 
@@ -218,8 +262,10 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
   auto childSpan = [&](int32_t k, Span<T> &s) CSGC_INLINE {
     if constexpr (Kind == kTableSpheres)
       return detail::sphereSpan(u, static_cast<const TableSphere<T> *>(u.items)[k], o, d, extent, s);
-    else
+    else if constexpr (Kind == kTablePolys)
       return detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o, d, extent, s);
+    else
+      return detail::roundSpan(u, static_cast<const TablePoly *>(u.items)[k], o, d, extent, s);
   };
   auto putAside = [&](Entry e) CSGC_INLINE {
     if (asideN == b.asideCap && !b.grow(u, accN, asideN))
@@ -287,8 +333,8 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
 // spans), their count returned. firstOnly: only the first crossing at or
 // after tmin has to be right (the union is the scene), so children that
 // cannot change it are skipped. A window [wlo, whi] narrower than the line
-// skips children wholly outside it (windowedFirst). Kind is kTableSpheres or
-// kTablePolys, u.kind. scratch: tableScratchBytes(), enough for any walk.
+// skips children wholly outside it (windowedFirst). Kind is u.kind.
+// scratch: tableScratchBytes(), enough for any walk.
 template <class T, int32_t Kind>
 int32_t tableUnion(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool firstOnly, T wlo, T whi,
                    T extent, Span<T> *out, void *scratch) {
@@ -426,10 +472,18 @@ T windowedFirst(WindowedEval<T> eval, const T o[3], const T d[3], Span<T> *spans
 // not yet flipped; returns its leaf id.
 template <class T> int32_t tableNormal(const TableUnion<T> &u, int32_t k, const T x[3], T n[3]) {
   const TablePart<T> &p = u.parts[k];
-  if (u.kind == kTableSpheres)
+  const int32_t round = u.kind == kTableRounds ? u.axes[k].kind : kRoundHalfSpace;
+  if (u.kind == kTableSpheres) {
     sphereNormal(x, p.a[0], p.a[1], p.a[2], n);
-  else
+  } else if (round == kRoundCylinder) {
+    const TableAxis<T> &a = u.axes[k];
+    cylinderNormal(x, p.a[0], p.a[1], p.a[2], a.b[0], a.b[1], a.b[2], n);
+  } else if (round == kRoundCone) {
+    const TableAxis<T> &a = u.axes[k];
+    coneNormal(x, p.a[0], p.a[1], p.a[2], a.b[0], a.b[1], a.b[2], p.s, a.sinA, n);
+  } else {
     halfSpaceNormal(p.a[0], p.a[1], p.a[2], n);
+  }
   return p.leaf;
 }
 

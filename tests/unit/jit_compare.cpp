@@ -481,14 +481,16 @@ TEST_CASE("jit: packets match the scalar entry points lane by lane", "[jit]") {
 
 TEST_CASE("jit: packets through a table union at the root walk it once for all lanes, with each lane's answer",
           "[jit]") {
-  // Balls in a block (nesting, overlapping, apart), and the same union of
-  // turned boxes (a table in the boxes' frame): each packet mixes lines that
+  // Balls in a block (nesting, overlapping, apart), the same union of
+  // turned boxes (a table in the boxes' frame), and of turned cylinders and
+  // frusta (a table of rounds, their spans formed lane by lane): each packet mixes lines that
   // meet many children, lines from inside them (crossings that move past
   // what was put aside), lines that miss, and lines with zero direction
   // components (left to the scalar walk).
   std::string error;
-  for (int framed = 0; framed < 2; ++framed) {
-    INFO((framed ? "turned boxes" : "balls"));
+  for (int kind = 0; kind < 3; ++kind) {
+    const bool framed = kind == 1, rounds = kind == 2;
+    INFO((framed ? "turned boxes" : rounds ? "rods" : "balls"));
     SceneBuilder b;
     const Affine turn = roundedAsOpenScad(ir::compose(rotationZ(30), Affine{{{1, 0, 0, 0}, {0, 0.6, -0.8, 0}, {0, 0.8, 0.6, 0}}}));
     std::vector<int> kids;
@@ -497,19 +499,24 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
     for (int i = 0; i < 300; ++i) {
       const ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
       const double r = rad(rng);
-      kids.push_back(framed ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
-                            : b.sphere(c, r));
+      const Affine at = ir::compose(translation(c[0], c[1], c[2]), ir::compose(rotationZ(97 * i), rotationX(31 * i)));
+      kids.push_back(framed   ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
+                     : rounds ? b.folded(i % 2 ? b.frustum({0, 0, -r}, 2 * r, r, r / 3) : b.cylinder({0, 0, -r}, 2 * r, r), at)
+                              : b.sphere(c, r));
     }
-    kids.push_back(framed ? b.folded(b.box({-0.4, -0.4, -0.4}, {0.4, 0.4, 0.4}), turn) : b.sphere({0, 0, 0}, 0.4));
+    kids.push_back(framed   ? b.folded(b.box({-0.4, -0.4, -0.4}, {0.4, 0.4, 0.4}), turn)
+                   : rounds ? b.cylinder({0, 0, -0.4}, 0.8, 0.4)
+                            : b.sphere({0, 0, 0}, 0.4));
     b.unite(kids);
     ir::Scene scene = b.finish(-1, "a table union at the root");
     ir::buildBvhs(scene);
-    REQUIRE(jit::tableKind(scene, scene.root) == (framed ? kernels::kTablePolys : kernels::kTableSpheres));
+    REQUIRE(jit::tableKind(scene, scene.root) ==
+            (framed ? kernels::kTablePolys : rounds ? kernels::kTableRounds : kernels::kTableSpheres));
     int nodeFramed = 0;
     for (const ir::Node &n : scene.nodes)
       nodeFramed += n.bvhFramed();
     REQUIRE(nodeFramed == framed);
-    if (!framed) {
+    if (kind == 0) {
       // The lanes left to the scalar walk call it (a kernel the source marks
       // noinline stays a function in the optimized code), instead of a copy
       // inlined at each call site.
@@ -555,7 +562,7 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
       }
     }
     // (Incoherent packets too.)
-    for (const TestRay &r : randomRays(V * 8, 41 + framed, 3))
+    for (const TestRay &r : randomRays(V * 8, 41 + kind, 3))
       rays.push_back(r);
     CHECK(checkPacketsAgainstScalar(s, rays) > 40);
     CHECK(jit::fallbacksUsed(*jit) == 0);
@@ -717,6 +724,12 @@ TEST_CASE("jit: large unions of plain leaves become tables, the rest stays unrol
   CHECK(root.kind == ir::NodeKind::Difference);
   CHECK(scenes[8].nodes[root.children[0]].kind == ir::NodeKind::Leaf);
   CHECK(jit::tableKind(scenes[8], root.children[1]) == kernels::kTablePolys);
+  // Cylinders and frusta: a table of rounds at the root, and below it.
+  CHECK(jit::tableKind(scenes[9], scenes[9].root) == kernels::kTableRounds);
+  CHECK(jit::unrolledLeaves(scenes[9]) == 0);
+  const ir::Node &plate = scenes[10].nodes[scenes[10].root];
+  CHECK(jit::tableKind(scenes[10], plate.children[1]) == kernels::kTableRounds);
+  CHECK(jit::unrolledLeaves(scenes[10]) == 1);
 }
 
 TEST_CASE("jit: a table union of any size at the root, object files too; below it, one that needs too much stack is refused",

@@ -189,6 +189,47 @@ inline std::vector<ir::Scene> jitTestScenes() {
     ir::buildBvhs(sponge);
     scenes.push_back(std::move(sponge));
   }
+  {
+    // A table of rounds at the root: turned cylinders and frusta (a cone's
+    // nappe between two planes) that overlap, nest, and meet end to end.
+    SceneBuilder b;
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> pos(-1.2, 1.2), rad(0.05, 0.25), turn(0, 180);
+    std::vector<int> rods;
+    auto turned = [&](int leaf, ir::Vec3 at) {
+      const Affine m = ir::compose(translation(at[0], at[1], at[2]),
+                                   ir::compose(rotationZ(turn(rng)), rotationX(turn(rng))));
+      return b.folded(leaf, roundedAsOpenScad(m));
+    };
+    for (int i = 0; i < 120; ++i) {
+      const double r = rad(rng), h = 2 * r + rad(rng) * 4;
+      const ir::Vec3 at{pos(rng), pos(rng), pos(rng)};
+      rods.push_back(turned(i % 2 ? b.frustum({0, 0, -h / 2}, h, r, r / 2) : b.cylinder({0, 0, -h / 2}, h, r), at));
+    }
+    for (int i = 0; i < 4; ++i) // end to end along z, and one inside another
+      rods.push_back(b.cylinder({1.5, 0, -1 + 0.5 * i}, 0.5, 0.2));
+    rods.push_back(b.cylinder({-1.5, 0, -0.5}, 1, 0.3));
+    rods.push_back(b.frustum({-1.5, 0, -0.25}, 0.5, 0.2, 0.1));
+    b.unite(rods);
+    ir::Scene table = b.finish(-1, "126 cylinders and frusta (a table of rounds at the root)");
+    ir::buildBvhs(table);
+    scenes.push_back(std::move(table));
+  }
+  {
+    // A table of rounds below the root, walked in windows: a plate with
+    // 100 holes, upright and slanted.
+    SceneBuilder b;
+    std::vector<int> holes;
+    for (int i = 0; i < 100; ++i) {
+      const double x = -0.9 + 0.2 * (i % 10), y = -0.9 + 0.2 * (i / 10), r = 0.04 + 0.005 * (i % 7);
+      const int hole = i % 3 ? b.cylinder({0, 0, -0.5}, 1, r) : b.frustum({0, 0, -0.5}, 1, 2 * r, r);
+      holes.push_back(b.folded(hole, roundedAsOpenScad(ir::compose(translation(x, y, 0), rotationX(10 * (i % 4))))));
+    }
+    b.subtract({b.box({-1, -1, -0.2}, {1, 1, 0.2}), b.unite(holes)});
+    ir::Scene plate = b.finish(-1, "a plate with 100 holes (a table of rounds below the root)");
+    ir::buildBvhs(plate);
+    scenes.push_back(std::move(plate));
+  }
   return scenes;
 }
 

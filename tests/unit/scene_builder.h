@@ -34,6 +34,12 @@ inline Affine rotationZ(Real degrees) {
   return Affine{{{c, -s, 0, 0}, {s, c, 0, 0}, {0, 0, 1, 0}}};
 }
 
+inline Affine rotationX(Real degrees) {
+  Real a = degrees * 3.14159265358979323846264338327950288L / 180;
+  Real c = std::cos(a), s = std::sin(a);
+  return Affine{{{1, 0, 0, 0}, {0, c, -s, 0}, {0, s, c, 0}}};
+}
+
 class SceneBuilder {
 public:
   // --- leaves (each returns its node index) ----------------------------------
@@ -99,12 +105,18 @@ public:
     scene_.nodes[node].bounds = l.bounds;
     return node;
   }
-  // Folds worldFromLeaf into the leaf's half-spaces in extended precision, as
-  // lowering does (only for leaves made of half-spaces).
+  // Folds worldFromLeaf into the leaf's parts in extended precision, as
+  // lowering does: any affine map for half-spaces; for curved parts (whose
+  // points and axes it moves) only rigid motions.
   int folded(int node, const Affine &worldFromLeaf) {
     ir::Leaf &l = leafOf(node);
     Affine inv = ir::inverse(worldFromLeaf);
     for (ir::Part &p : l.parts) {
+      if (p.kind != ir::PartKind::HalfSpace) {
+        p.a = ir::applyPoint(worldFromLeaf, p.a);
+        p.b = ir::normalized(ir::applyVector(worldFromLeaf, p.b));
+        continue;
+      }
       // n.x <= s with x = inv(y): (inv^T n).y <= s - n.inv_t
       Vec3 n = ir::applyTransposed(inv, p.a);
       Real s = p.s - (p.a[0] * inv[0][3] + p.a[1] * inv[1][3] + p.a[2] * inv[2][3]);
