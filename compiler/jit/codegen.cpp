@@ -248,8 +248,8 @@ private:
         {"packet_difference", &k.packetSubtract},
         {"packet_first", &k.packetFirst},
     };
-    static_assert(kernels::kTableSpheres == 0 && kernels::kTablePolys == 1 && kernels::kTableRounds == 2);
-    const char *kinds[Kernels::kTableKinds] = {"spheres", "polys", "rounds"};
+    static_assert(kernels::kTableSpheres == 0 && kernels::kTablePolys == 1 && kernels::kTableMixed == 2);
+    const char *kinds[Kernels::kTableKinds] = {"spheres", "polys", "mixed"};
     for (int i = 0; i < Kernels::kTableKinds; ++i) {
       const std::string kind = kinds[i];
       if (Error e = get(("table_" + kind).c_str(), k.tableUnion[i]))

@@ -11,7 +11,7 @@ int tableKind(const ir::Scene &scene, int index) {
   const ir::Node &n = scene.nodes[index];
   if (n.kind != ir::NodeKind::Union || n.bvh.empty() || n.children.size() < kTableMinItems)
     return -1;
-  bool spheres = true, polys = true, rounds = true;
+  bool spheres = true, polys = true, mixed = true;
   int lo = scene.partCount(), hi = 0;
   size_t parts = 0;
   for (int c : n.children) {
@@ -24,11 +24,11 @@ int tableKind(const ir::Scene &scene, int index) {
     spheres = spheres && leaf.parts.size() == 1 && leaf.parts[0].kind == ir::PartKind::Sphere;
     auto halfSpace = [](const ir::Part &p) { return p.kind == ir::PartKind::HalfSpace; };
     polys = polys && std::all_of(leaf.parts.begin(), leaf.parts.end(), halfSpace);
-    // A round: one cylinder or cone first (as cylinder() lowers), bounded.
+    // A mixed table's child: bounded, half-spaces after its first part
+    // (a ball alone; a cylinder or cone first, as cylinder() lowers).
     const ir::PartKind first = leaf.parts[0].kind;
-    rounds = rounds && !leaf.unbounded &&
-             (first == ir::PartKind::InfiniteCylinder || first == ir::PartKind::Cone) &&
-             std::all_of(leaf.parts.begin() + 1, leaf.parts.end(), halfSpace);
+    mixed = mixed && !leaf.unbounded && std::all_of(leaf.parts.begin() + 1, leaf.parts.end(), halfSpace) &&
+            (first != ir::PartKind::Sphere || leaf.parts.size() == 1);
     lo = std::min(lo, leaf.firstPart);
     hi = std::max(hi, leaf.firstPart + static_cast<int>(leaf.parts.size()));
     parts += leaf.parts.size();
@@ -37,10 +37,11 @@ int tableKind(const ir::Scene &scene, int index) {
   // must be one run (they are, for children written one after another).
   if (static_cast<size_t>(hi - lo) != parts)
     return -1;
-  return spheres  ? kernels::kTableSpheres
-         : polys  ? kernels::kTablePolys
-         : rounds ? kernels::kTableRounds
-                  : -1;
+  if (spheres)
+    return kernels::kTableSpheres;
+  if (polys)
+    return kernels::kTablePolys;
+  return mixed && n.children.size() >= kMixedTableMinItems ? kernels::kTableMixed : -1;
 }
 
 size_t unrolledLeaves(const ir::Scene &scene) {
@@ -63,8 +64,8 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
   for (int c : n.children)
     partCount += scene.leaves[scene.nodes[c].leaf].parts.size();
   t.parts.resize(partCount);
-  if (t.kind == kernels::kTableRounds)
-    t.axes.resize(partCount); // (half-spaces' entries stay kRoundHalfSpace)
+  if (t.kind == kernels::kTableMixed)
+    t.axes.resize(partCount); // (half-spaces' entries stay kPartHalfSpace)
   for (int c : n.children) {
     const ir::Leaf &leaf = scene.leaves[scene.nodes[c].leaf];
     for (size_t i = 0; i < leaf.parts.size(); ++i) {
@@ -74,12 +75,14 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
         q.a[k] = static_cast<T>(p.a[k]);
       q.s = static_cast<T>(p.s);
       q.leaf = leaf.id;
-      if (p.kind == ir::PartKind::InfiniteCylinder || p.kind == ir::PartKind::Cone) { // as the interpreter's PartT
+      if (t.kind == kernels::kTableMixed && p.kind != ir::PartKind::HalfSpace) { // as the interpreter's PartT
         kernels::TableAxis<T> &x = t.axes[leaf.firstPart + i - t.firstPart];
         for (int k = 0; k < 3; ++k)
           x.b[k] = static_cast<T>(p.b[k]);
         x.sinA = p.kind == ir::PartKind::Cone ? static_cast<T>(kernels::coneSin(p.s)) : T(0);
-        x.kind = p.kind == ir::PartKind::Cone ? kernels::kRoundCone : kernels::kRoundCylinder;
+        x.kind = p.kind == ir::PartKind::Cone       ? kernels::kPartCone
+                 : p.kind == ir::PartKind::Sphere ? kernels::kPartSphere
+                                                  : kernels::kPartCylinder;
       }
       q.pairNext = i + 1 < leaf.parts.size() && ir::oppositePlanes(p, leaf.parts[i + 1]);
       if (q.pairNext) { // the pair's second half-space is read from the first

@@ -1,8 +1,8 @@
 // tables.h: which unions the code generator emits as tables, and the tables.
 //
 // A union with a BVH whose children are many plain leaves of one kind
-// (spheres, leaves of half-spaces only, or rounds: a cylinder or cone nappe
-// cut by half-spaces; none mapped) becomes constant data
+// (spheres, leaves of half-spaces only, or those and "rounds", a cylinder or
+// cone nappe cut by half-spaces, mixed; none mapped) becomes constant data
 // (runtime/kernels/table_union.h) walked by one kernel, instead of unrolled
 // code: its code and compile time stay the same whatever the number of
 // children. Object files carry the data; the JIT builds it once per
@@ -32,8 +32,13 @@ namespace csgc::jit {
 // their code too stays bounded.
 constexpr size_t kTableMinItems = 8;
 constexpr size_t kPacketTableMinItems = 64;
+// A union whose children are plain leaves of several kinds (a mixed table)
+// becomes one from 64 children: below that its unrolled code compiles in
+// seconds and ran 0.90-1.12x the table's rate (12 and 32 rods), so the
+// small unions stay as they were.
+constexpr size_t kMixedTableMinItems = 64;
 
-// kernels::kTableSpheres, kTablePolys or kTableRounds when node `index` is
+// kernels::kTableSpheres, kTablePolys or kTableMixed when node `index` is
 // emitted as a table, else -1.
 int tableKind(const ir::Scene &scene, int index);
 
@@ -55,9 +60,9 @@ template <class T> struct TableData {
   int32_t kind = kernels::kTableSpheres;
   TableArray<kernels::TableNode<T>> nodes;
   TableArray<kernels::TableSphere<T>> spheres; // kind kTableSpheres
-  TableArray<kernels::TablePoly> polys;        // kinds kTablePolys and kTableRounds
+  TableArray<kernels::TablePoly> polys;        // kinds kTablePolys and kTableMixed
   TableArray<kernels::TablePart<T>> parts;
-  TableArray<kernels::TableAxis<T>> axes; // kind kTableRounds: one per part
+  TableArray<kernels::TableAxis<T>> axes; // kind kTableMixed: one per part (TablePartKind)
   bool framed = false;
   kernels::TableFrame<T> frame{};
   T box[6]; // the BVH root's box

@@ -21,10 +21,10 @@ using namespace csgc::kernels;
   extern "C" const csgc_host_walk list[] = {                                                          \
       CSGC_HOST_WALK(csgc_k_table_packet_spheres_w##W64##_f64),                                       \
       CSGC_HOST_WALK(csgc_k_table_packet_polys_w##W64##_f64),                                         \
-      CSGC_HOST_WALK(csgc_k_table_packet_rounds_w##W64##_f64),                                        \
+      CSGC_HOST_WALK(csgc_k_table_packet_mixed_w##W64##_f64),                                        \
       CSGC_HOST_WALK(csgc_k_table_packet_spheres_w##W32##_f32),                                       \
       CSGC_HOST_WALK(csgc_k_table_packet_polys_w##W32##_f32),                                         \
-      CSGC_HOST_WALK(csgc_k_table_packet_rounds_w##W32##_f32),                                        \
+      CSGC_HOST_WALK(csgc_k_table_packet_mixed_w##W32##_f32),                                        \
   };                                                                                                  \
   extern "C" const int list##_count = sizeof list / sizeof list[0];
 

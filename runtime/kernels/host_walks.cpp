@@ -27,7 +27,7 @@ extern "C" {
 extern const csgc_host_walk csgc_host_walks[] = {
     CSGC_HOST_WALKS_OF(spheres),
     CSGC_HOST_WALKS_OF(polys),
-    CSGC_HOST_WALKS_OF(rounds),
+    CSGC_HOST_WALKS_OF(mixed),
 };
 extern const int csgc_host_walk_count = sizeof csgc_host_walks / sizeof csgc_host_walks[0];
 }

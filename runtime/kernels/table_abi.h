@@ -48,7 +48,7 @@ CSGC_SAME_CROSSING(double, csgc_crossing_f64)
 #define CSGC_TABLE_WALKS(T, S)                                                                \
   CSGC_TABLE_WALKS_OF(T, S, spheres, kTableSpheres)                                           \
   CSGC_TABLE_WALKS_OF(T, S, polys, kTablePolys)                                               \
-  CSGC_TABLE_WALKS_OF(T, S, rounds, kTableRounds)
+  CSGC_TABLE_WALKS_OF(T, S, mixed, kTableMixed)
 
 // A packet of W lanes through a scene that is one table union
 // (table_packet.h): csgc_k_table_packet_<kind>_w<W>_<precision>.
@@ -62,7 +62,7 @@ CSGC_SAME_CROSSING(double, csgc_crossing_f64)
 #define CSGC_TABLE_PACKET(T, S, W)                                                            \
   CSGC_TABLE_PACKET_OF(T, S, W, spheres, kTableSpheres)                                       \
   CSGC_TABLE_PACKET_OF(T, S, W, polys, kTablePolys)                                           \
-  CSGC_TABLE_PACKET_OF(T, S, W, rounds, kTableRounds)
+  CSGC_TABLE_PACKET_OF(T, S, W, mixed, kTableMixed)
 
 // The walks compiled into csgc (host_walks.cpp, and host_packets.cpp for
 // the packet widths of AVX2 and AVX-512 hosts), by name, for the JIT.

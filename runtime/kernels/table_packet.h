@@ -177,12 +177,11 @@ template <class T, int W>
 
 // sphereInterval() of the ball (c, r) for every lane's line (o[k], d[k]: the
 // lanes' coordinates) at once, with the same operations lane by lane, so the
-// same roots: bit l of the result set where lane l's line meets the ball.
+// same roots: the lanes whose line meets the ball, in a vector mask.
 template <class T, int W>
-[[gnu::always_inline]] inline uint32_t packetSphere(const typename PacketLines<T, W>::V o[3],
-                                                    const typename PacketLines<T, W>::V d[3], T cx, T cy, T cz, T r,
-                                                    typename PacketLines<T, W>::V &t0,
-                                                    typename PacketLines<T, W>::V &t1) {
+[[gnu::always_inline]] inline typename PacketLines<T, W>::I
+packetBall(const typename PacketLines<T, W>::V o[3], const typename PacketLines<T, W>::V d[3], T cx, T cy, T cz, T r,
+           typename PacketLines<T, W>::V &t0, typename PacketLines<T, W>::V &t1) {
   using Lines = PacketLines<T, W>;
   using V = typename Lines::V;
   using I = typename Lines::I;
@@ -195,7 +194,15 @@ template <class T, int W>
   const I met = disc >= 0;
   const V c = (f0 * f0 + f1 * f1 + f2 * f2) - r * r;
   packetRoots<T, W>(dd, b, c, dd * disc, t0, t1);
-  return Lines::bits(met);
+  return met;
+}
+// The same, as bit l set where lane l's line meets the ball.
+template <class T, int W>
+[[gnu::always_inline]] inline uint32_t packetSphere(const typename PacketLines<T, W>::V o[3],
+                                                    const typename PacketLines<T, W>::V d[3], T cx, T cy, T cz, T r,
+                                                    typename PacketLines<T, W>::V &t0,
+                                                    typename PacketLines<T, W>::V &t1) {
+  return PacketLines<T, W>::bits(packetBall<T, W>(o, d, cx, cy, cz, r, t0, t1));
 }
 
 // W lanes' spans of a convex child being formed, as convexBegin and
@@ -304,11 +311,12 @@ packetCylinder(const typename PacketLines<T, W>::V o[3], const typename PacketLi
   return parallel != 0 ? I(c <= 0) : I(disc >= 0);
 }
 
-// detail::roundSpan() for every lane's line at once: its cylinder by
-// packetCylinder(), a cone's nappe lane by lane (coneInterval), then its
+// detail::mixedSpan() for every lane's line at once: a child of half-spaces
+// as packetPoly() forms it; else its ball by packetBall(), its cylinder by
+// packetCylinder() or a cone's nappe lane by lane (coneInterval), then its
 // half-spaces as packetPoly() adds them; the lanes of `lanes` that meet it.
 template <class T, int W>
-[[gnu::always_inline]] inline uint32_t packetRound(const TableUnion<T> &u, const TablePoly &item, const T o[W][3],
+[[gnu::always_inline]] inline uint32_t packetMixed(const TableUnion<T> &u, const TablePoly &item, const T o[W][3],
                                                    const T d[W][3], const typename PacketLines<T, W>::V wo[3],
                                                    const typename PacketLines<T, W>::V wd[3], uint32_t lanes, T extent,
                                                    PacketConvex<T, W> &s) {
@@ -317,9 +325,13 @@ template <class T, int W>
   using I = typename Lines::I;
   const TablePart<T> &c = u.parts[item.part];
   const TableAxis<T> &x = u.axes[item.part];
+  if (x.kind == kPartHalfSpace)
+    return packetPoly<T, W>(u, item, wo, wd, lanes, extent, s);
   V t0 = V{}, t1 = V{};
   I met = I{};
-  if (x.kind == kRoundCone) {
+  if (x.kind == kPartSphere) {
+    met = packetBall<T, W>(wo, wd, c.a[0], c.a[1], c.a[2], c.s, t0, t1);
+  } else if (x.kind == kPartCone) {
     for (uint32_t m = lanes; m; m &= m - 1) {
       const int l = __builtin_ctz(m);
       T a, b;
@@ -514,7 +526,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
     }
     if (!live)
       continue;
-    if (e.node < 0) { // an item: its span for each live lane (packetSphere, packetPoly, packetRound)
+    if (e.node < 0) { // an item: its span for each live lane (packetSphere, packetPoly, packetMixed)
       const int32_t k = -e.node - 1;
       if constexpr (Kind == kTableSpheres) {
         const TableSphere<T> &ball = static_cast<const TableSphere<T> *>(u.items)[k];
@@ -534,7 +546,7 @@ void tablePacketFirst(const TableUnion<T> &u, const T *rays, T tmin, T extent, T
         if constexpr (Kind == kTablePolys)
           met = packetPoly<T, W>(u, static_cast<const TablePoly *>(u.items)[k], wo, wd, live, extent, s);
         else
-          met = packetRound<T, W>(u, static_cast<const TablePoly *>(u.items)[k], o, d, wo, wd, live, extent, s);
+          met = packetMixed<T, W>(u, static_cast<const TablePoly *>(u.items)[k], o, d, wo, wd, live, extent, s);
         for (uint32_t m = met; m; m &= m - 1) {
           const int l = __builtin_ctz(m);
           merge(l, Span<T>{s.t0[l], s.t1[l], int32_t(s.tag0[l]), int32_t(s.tag1[l])});

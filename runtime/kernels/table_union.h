@@ -4,7 +4,8 @@
 // the scratch, and only tableFirst() may take more from the heap, for lines
 // that meet unusually many children). The JIT emits a
 // large union whose children are all plain leaves of one kind (TableKind:
-// spheres, leaves of half-spaces only, or rounds) as constant tables (a BVH over the children and
+// spheres, leaves of half-spaces only, or any of those and cylinders and
+// frusta mixed) as constant tables (a BVH over the children and
 // one record per child) and calls tableUnion() on them, so the generated code
 // and its compile time do not grow with the union. The walk is the
 // interpreter's (Interpreter::evalBvhUnion): nearest box first; where only the
@@ -47,9 +48,9 @@ template <class T> struct TableSphere {
   int32_t part;
 };
 
-// A union child made of half-spaces {x : a.x <= s} (kTablePolys), or of a
-// curved part and half-spaces (kTableRounds): its parts [part, part +
-// count) in the part table (relative to firstPart), the curved one first.
+// A union child made of half-spaces {x : a.x <= s} (kTablePolys), or any
+// child of a mixed table (kTableMixed): its parts [part, part + count) in
+// the part table (relative to firstPart), a curved one first.
 struct TablePoly {
   int32_t part, count;
 };
@@ -70,19 +71,21 @@ template <class T> struct TableFrame {
   T c[3], h1;
 };
 
-// Spheres; leaves of half-spaces (cubes, polyhedra); "rounds": leaves of one
-// curved part, an infinite cylinder or a cone's nappe, then half-spaces
-// (OpenSCAD's cylinder and its frustum, the two mixed in one table).
-enum TableKind : int32_t { kTableSpheres = 0, kTablePolys = 1, kTableRounds = 2 };
+// Spheres; leaves of half-spaces (cubes, polyhedra); or "mixed": leaves of
+// either kind and "rounds", one curved part, an infinite cylinder or a
+// cone's nappe, then half-spaces (OpenSCAD's cylinder and its frustum), in
+// one table, each child's kind read from its first part's record.
+enum TableKind : int32_t { kTableSpheres = 0, kTablePolys = 1, kTableMixed = 2 };
 
-// Of a round child's parts (kTableRounds), by part index relative to
-// firstPart: which part it is, and a curved part's axis b and, for a cone,
-// sin of the half-angle (its TablePart's a is the axis point or the apex,
-// s the radius or the cosine), as the interpreter rounds them.
-enum RoundPart : int32_t { kRoundHalfSpace = 0, kRoundCylinder = 1, kRoundCone = 2 };
+// Of a mixed table's parts (kTableMixed), by part index relative to
+// firstPart: which kind of part it is, and a curved part's axis b and, for
+// a cone, sin of the half-angle (its TablePart's a is the axis point, the
+// apex or the centre, s the radius or the cosine), as the interpreter
+// rounds them.
+enum TablePartKind : int32_t { kPartHalfSpace = 0, kPartCylinder = 1, kPartCone = 2, kPartSphere = 3 };
 template <class T> struct TableAxis {
   T b[3], sinA;
-  int32_t kind; // RoundPart
+  int32_t kind; // TablePartKind
 };
 
 template <class T> struct TableUnion {
@@ -93,7 +96,7 @@ template <class T> struct TableUnion {
   const T *box;               // the BVH root's box: lo, then hi
   int32_t kind, nodeCount, itemCount, depth;
   int32_t firstPart, partCount;
-  const TableAxis<T> *axes; // kTableRounds: one per part; else null
+  const TableAxis<T> *axes; // kTableMixed: one per part; else null
 };
 
 template <class T> struct TableEntry {
@@ -154,18 +157,22 @@ template <class T>
   return convexEnd(s, extent);
 }
 
-// The span of a round child (its curved part, then its half-spaces), as
-// the interpreter's leafSpan forms it; false when the line misses it.
+// The span of a child of a mixed table (a ball, half-spaces, or a curved
+// part then half-spaces, by its first part's kind), as the interpreter's
+// leafSpan forms it; false when the line misses it.
 template <class T>
-[[gnu::always_inline]] inline bool roundSpan(const TableUnion<T> &u, const TablePoly &item, const T o[3],
+[[gnu::always_inline]] inline bool mixedSpan(const TableUnion<T> &u, const TablePoly &item, const T o[3],
                                              const T d[3], T extent, Span<T> &s) {
   const TablePart<T> &c = u.parts[item.part];
   const TableAxis<T> &x = u.axes[item.part];
+  if (x.kind == kPartHalfSpace)
+    return polySpan(u, item, o, d, extent, s);
   T t0, t1;
   convexBegin(s);
-  const bool met = x.kind == kRoundCone
-                       ? coneInterval(o, d, c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, x.sinA, t0, t1)
-                       : cylinderInterval(o, d, c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, t0, t1);
+  const bool met =
+      x.kind == kPartSphere ? sphereInterval(o, d, c.a[0], c.a[1], c.a[2], c.s, t0, t1)
+      : x.kind == kPartCone ? coneInterval(o, d, c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, x.sinA, t0, t1)
+                            : cylinderInterval(o, d, c.a[0], c.a[1], c.a[2], x.b[0], x.b[1], x.b[2], c.s, t0, t1);
   if (!met)
     return false;
   convexAdd(s, t0, t1, 2 * (u.firstPart + item.part));
@@ -265,7 +272,7 @@ bool tableWalk(const TableUnion<T> &u, const T o[3], const T d[3], T tmin, bool 
     else if constexpr (Kind == kTablePolys)
       return detail::polySpan(u, static_cast<const TablePoly *>(u.items)[k], o, d, extent, s);
     else
-      return detail::roundSpan(u, static_cast<const TablePoly *>(u.items)[k], o, d, extent, s);
+      return detail::mixedSpan(u, static_cast<const TablePoly *>(u.items)[k], o, d, extent, s);
   };
   auto putAside = [&](Entry e) CSGC_INLINE {
     if (asideN == b.asideCap && !b.grow(u, accN, asideN))
@@ -472,13 +479,13 @@ T windowedFirst(WindowedEval<T> eval, const T o[3], const T d[3], Span<T> *spans
 // not yet flipped; returns its leaf id.
 template <class T> int32_t tableNormal(const TableUnion<T> &u, int32_t k, const T x[3], T n[3]) {
   const TablePart<T> &p = u.parts[k];
-  const int32_t round = u.kind == kTableRounds ? u.axes[k].kind : kRoundHalfSpace;
-  if (u.kind == kTableSpheres) {
+  const int32_t kind = u.kind == kTableMixed ? u.axes[k].kind : u.kind == kTableSpheres ? kPartSphere : kPartHalfSpace;
+  if (kind == kPartSphere) {
     sphereNormal(x, p.a[0], p.a[1], p.a[2], n);
-  } else if (round == kRoundCylinder) {
+  } else if (kind == kPartCylinder) {
     const TableAxis<T> &a = u.axes[k];
     cylinderNormal(x, p.a[0], p.a[1], p.a[2], a.b[0], a.b[1], a.b[2], n);
-  } else if (round == kRoundCone) {
+  } else if (kind == kPartCone) {
     const TableAxis<T> &a = u.axes[k];
     coneNormal(x, p.a[0], p.a[1], p.a[2], a.b[0], a.b[1], a.b[2], p.s, a.sinA, n);
   } else {

@@ -483,7 +483,7 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
           "[jit]") {
   // Balls in a block (nesting, overlapping, apart), the same union of
   // turned boxes (a table in the boxes' frame), and of turned cylinders and
-  // frusta (a table of rounds, their spans formed lane by lane): each packet mixes lines that
+  // frusta among balls and boxes (a mixed table): each packet mixes lines that
   // meet many children, lines from inside them (crossings that move past
   // what was put aside), lines that miss, and lines with zero direction
   // components (left to the scalar walk).
@@ -501,7 +501,9 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
       const double r = rad(rng);
       const Affine at = ir::compose(translation(c[0], c[1], c[2]), ir::compose(rotationZ(97 * i), rotationX(31 * i)));
       kids.push_back(framed   ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
-                     : rounds ? b.folded(i % 2 ? b.frustum({0, 0, -r}, 2 * r, r, r / 3) : b.cylinder({0, 0, -r}, 2 * r, r), at)
+                     : rounds ? (i % 5 == 4   ? b.sphere(c, r)
+                                 : i % 5 == 3 ? b.folded(b.box({-r, -r, -r}, {r, r, r}), at)
+                                 : b.folded(i % 2 ? b.frustum({0, 0, -r}, 2 * r, r, r / 3) : b.cylinder({0, 0, -r}, 2 * r, r), at))
                               : b.sphere(c, r));
     }
     kids.push_back(framed   ? b.folded(b.box({-0.4, -0.4, -0.4}, {0.4, 0.4, 0.4}), turn)
@@ -511,7 +513,7 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
     ir::Scene scene = b.finish(-1, "a table union at the root");
     ir::buildBvhs(scene);
     REQUIRE(jit::tableKind(scene, scene.root) ==
-            (framed ? kernels::kTablePolys : rounds ? kernels::kTableRounds : kernels::kTableSpheres));
+            (framed ? kernels::kTablePolys : rounds ? kernels::kTableMixed : kernels::kTableSpheres));
     int nodeFramed = 0;
     for (const ir::Node &n : scene.nodes)
       nodeFramed += n.bvhFramed();
@@ -724,11 +726,12 @@ TEST_CASE("jit: large unions of plain leaves become tables, the rest stays unrol
   CHECK(root.kind == ir::NodeKind::Difference);
   CHECK(scenes[8].nodes[root.children[0]].kind == ir::NodeKind::Leaf);
   CHECK(jit::tableKind(scenes[8], root.children[1]) == kernels::kTablePolys);
-  // Cylinders and frusta: a table of rounds at the root, and below it.
-  CHECK(jit::tableKind(scenes[9], scenes[9].root) == kernels::kTableRounds);
+  // Cylinders and frusta with balls and boxes at the root, alone below it:
+  // mixed tables.
+  CHECK(jit::tableKind(scenes[9], scenes[9].root) == kernels::kTableMixed);
   CHECK(jit::unrolledLeaves(scenes[9]) == 0);
   const ir::Node &plate = scenes[10].nodes[scenes[10].root];
-  CHECK(jit::tableKind(scenes[10], plate.children[1]) == kernels::kTableRounds);
+  CHECK(jit::tableKind(scenes[10], plate.children[1]) == kernels::kTableMixed);
   CHECK(jit::unrolledLeaves(scenes[10]) == 1);
 }
 

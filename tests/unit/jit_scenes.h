@@ -190,8 +190,9 @@ inline std::vector<ir::Scene> jitTestScenes() {
     scenes.push_back(std::move(sponge));
   }
   {
-    // A table of rounds at the root: turned cylinders and frusta (a cone's
-    // nappe between two planes) that overlap, nest, and meet end to end.
+    // A mixed table at the root: turned cylinders and frusta (a cone's
+    // nappe between two planes) that overlap, nest, and meet end to end,
+    // among balls and boxes.
     SceneBuilder b;
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> pos(-1.2, 1.2), rad(0.05, 0.25), turn(0, 180);
@@ -210,14 +211,19 @@ inline std::vector<ir::Scene> jitTestScenes() {
       rods.push_back(b.cylinder({1.5, 0, -1 + 0.5 * i}, 0.5, 0.2));
     rods.push_back(b.cylinder({-1.5, 0, -0.5}, 1, 0.3));
     rods.push_back(b.frustum({-1.5, 0, -0.25}, 0.5, 0.2, 0.1));
+    for (int i = 0; i < 30; ++i) { // and balls and turned boxes: a mixed table
+      const double r = rad(rng);
+      const ir::Vec3 at{pos(rng), pos(rng), pos(rng)};
+      rods.push_back(i % 2 ? b.sphere(at, r) : turned(b.box({-r, -r, -r / 2}, {r, r, r / 2}), at));
+    }
     b.unite(rods);
-    ir::Scene table = b.finish(-1, "126 cylinders and frusta (a table of rounds at the root)");
+    ir::Scene table = b.finish(-1, "126 cylinders and frusta, 15 balls, 15 boxes (a mixed table at the root)");
     ir::buildBvhs(table);
     scenes.push_back(std::move(table));
   }
   {
     // A table of rounds below the root, walked in windows: a plate with
-    // 100 holes, upright and slanted.
+    // 100 holes, upright and slanted (cylinders and frusta only).
     SceneBuilder b;
     std::vector<int> holes;
     for (int i = 0; i < 100; ++i) {
