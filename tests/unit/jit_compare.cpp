@@ -483,7 +483,8 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
           "[jit]") {
   // Balls in a block (nesting, overlapping, apart), the same union of
   // turned boxes (a table in the boxes' frame), and of turned cylinders and
-  // frusta among balls and boxes (a mixed table): each packet mixes lines that
+  // frusta among balls, turned boxes and boxes (a mixed table; the boxes'
+  // slabs on unit axes): each packet mixes lines that
   // meet many children, lines from inside them (crossings that move past
   // what was put aside), lines that miss, and lines with zero direction
   // components (left to the scalar walk).
@@ -503,6 +504,9 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
       kids.push_back(framed   ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
                      : rounds ? (i % 5 == 4   ? b.sphere(c, r)
                                  : i % 5 == 3 ? b.folded(b.box({-r, -r, -r}, {r, r, r}), at)
+                                 : i % 10 == 2 ? b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + r, c[2] + 2 * r})
+                                 : i % 10 == 7 ? b.folded(b.box({-c[0] - r, c[1] - r, c[2] - r}, {-c[0] + r, c[1] + 2 * r, c[2] + r}),
+                                                          scaling(-1, 1, 1)) // slabs from -x
                                  : b.folded(i % 2 ? b.frustum({0, 0, -r}, 2 * r, r, r / 3) : b.cylinder({0, 0, -r}, 2 * r, r), at))
                               : b.sphere(c, r));
     }
