@@ -674,8 +674,9 @@ private:
         cast<Constant>(int32(t.firstPart)),
         cast<Constant>(int32(static_cast<int>(t.parts.size()))),
         bytes(t.axes.data(), t.axes.size() * sizeof(t.axes[0]), ".axes", true),
+        bytes(t.maps.data(), t.maps.size() * sizeof(t.maps[0]), ".maps", true),
     };
-    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32, ptr});
+    auto *ty = StructType::get(C, {ptr, ptr, ptr, ptr, ptr, i32, i32, i32, i32, i32, i32, ptr, ptr});
     tableOf[i] = new GlobalVariable(M, ty, true, GlobalValue::PrivateLinkage, ConstantStruct::get(ty, fields), base);
     tableInfo[i] = {t.kind, t.firstPart, static_cast<int>(t.parts.size()), t.scratchBytes(),
                     kernels::tableFirstScratchBytes<R>(t.depth)};

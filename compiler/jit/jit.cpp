@@ -470,6 +470,7 @@ private:
           add(t.polys.data(), t.polys.size(), ".items");
         add(t.parts.data(), t.parts.size(), ".parts");
         add(t.axes.data(), t.axes.size(), ".axes");
+        add(t.maps.data(), t.maps.size(), ".maps");
       }
     };
     if (f32) {

@@ -19,8 +19,10 @@ int tableKind(const ir::Scene &scene, int index) {
     if (child.kind != ir::NodeKind::Leaf)
       return -1;
     const ir::Leaf &leaf = scene.leaves[child.leaf];
-    if (leaf.mapped || leaf.parts.empty())
+    if (leaf.parts.empty())
       return -1;
+    spheres = spheres && !leaf.mapped; // (a mapped leaf only in a mixed table)
+    polys = polys && !leaf.mapped;
     spheres = spheres && leaf.parts.size() == 1 && leaf.parts[0].kind == ir::PartKind::Sphere;
     auto halfSpace = [](const ir::Part &p) { return p.kind == ir::PartKind::HalfSpace; };
     polys = polys && std::all_of(leaf.parts.begin(), leaf.parts.end(), halfSpace);
@@ -64,10 +66,19 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index) {
   for (int c : n.children)
     partCount += scene.leaves[scene.nodes[c].leaf].parts.size();
   t.parts.resize(partCount);
-  if (t.kind == kernels::kTableMixed)
-    t.axes.resize(partCount); // (half-spaces' entries stay kPartHalfSpace)
+  if (t.kind == kernels::kTableMixed) // (half-spaces' entries stay kPartHalfSpace; -1: no frame)
+    t.axes.assign(partCount, kernels::TableAxis<T>{{0, 0, 0}, 0, kernels::kPartHalfSpace, -1});
   for (int c : n.children) {
     const ir::Leaf &leaf = scene.leaves[scene.nodes[c].leaf];
+    if (leaf.mapped) { // its frame, as the interpreter's LeafT rounds it, named by each of its parts
+      kernels::TableMap<T> f;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 4; ++j)
+          f.m[i][j] = static_cast<T>(leaf.leafFromWorld[i][j]);
+      for (size_t i = 0; i < leaf.parts.size(); ++i)
+        t.axes[leaf.firstPart + i - t.firstPart].map = static_cast<int32_t>(t.maps.size());
+      t.maps.push_back(f);
+    }
     for (size_t i = 0; i < leaf.parts.size(); ++i) {
       const ir::Part &p = leaf.parts[i];
       kernels::TablePart<T> &q = t.parts[leaf.firstPart + i - t.firstPart];

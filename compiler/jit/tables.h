@@ -1,8 +1,9 @@
 // tables.h: which unions the code generator emits as tables, and the tables.
 //
 // A union with a BVH whose children are many plain leaves of one kind
-// (spheres, leaves of half-spaces only, or those and "rounds", a cylinder or
-// cone nappe cut by half-spaces, mixed; none mapped) becomes constant data
+// (spheres, or leaves of half-spaces only, none mapped; or, from 64
+// children, those and "rounds", a cylinder or cone nappe cut by
+// half-spaces, mixed, mapped or not) becomes constant data
 // (runtime/kernels/table_union.h) walked by one kernel, instead of unrolled
 // code: its code and compile time stay the same whatever the number of
 // children. Object files carry the data; the JIT builds it once per
@@ -63,6 +64,7 @@ template <class T> struct TableData {
   TableArray<kernels::TablePoly> polys;        // kinds kTablePolys and kTableMixed
   TableArray<kernels::TablePart<T>> parts;
   TableArray<kernels::TableAxis<T>> axes; // kind kTableMixed: one per part (TablePartKind)
+  TableArray<kernels::TableMap<T>> maps;  // kind kTableMixed: its mapped children's frames
   bool framed = false;
   kernels::TableFrame<T> frame{};
   T box[6]; // the BVH root's box
@@ -81,7 +83,7 @@ template <class T> TableData<T> buildTable(const ir::Scene &scene, int index);
 template <class T> using SceneTables = std::vector<std::unique_ptr<const TableData<T>>>;
 template <class T> SceneTables<T> buildTables(const ir::Scene &scene);
 
-// The symbol of array `field` (".nodes", ".items", ".parts", ".axes") of node
+// The symbol of array `field` (".nodes", ".items", ".parts", ".axes", ".maps") of node
 // `node`'s table in a module of entry points named <prefix>_..._<f32|f64>.
 std::string tableSymbol(const std::string &prefix, size_t node, bool f32, const char *field);
 

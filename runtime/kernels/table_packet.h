@@ -311,7 +311,8 @@ packetCylinder(const typename PacketLines<T, W>::V o[3], const typename PacketLi
   return parallel != 0 ? I(c <= 0) : I(disc >= 0);
 }
 
-// detail::mixedSpan() for every lane's line at once: a child of half-spaces
+// detail::mixedSpan() for every lane's line at once (a mapped child's lane
+// by lane): a child of half-spaces
 // as packetPoly() forms it; else its ball by packetBall(), its cylinder by
 // packetCylinder() or a cone's nappe lane by lane (coneInterval), then its
 // half-spaces as packetPoly() adds them; the lanes of `lanes` that meet it.
@@ -325,6 +326,21 @@ template <class T, int W>
   using I = typename Lines::I;
   const TablePart<T> &c = u.parts[item.part];
   const TableAxis<T> &x = u.axes[item.part];
+  if (x.map >= 0) { // a child in a frame of its own: lane by lane
+    uint32_t met = 0;
+    for (uint32_t m = lanes; m; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      Span<T> span;
+      if (!detail::mixedSpan(u, item, o[l], d[l], extent, span))
+        continue;
+      s.t0[l] = span.t0;
+      s.t1[l] = span.t1;
+      s.tag0[l] = span.tag0;
+      s.tag1[l] = span.tag1;
+      met |= 1u << l;
+    }
+    return met;
+  }
   if (x.kind == kPartHalfSpace)
     return packetPoly<T, W>(u, item, wo, wd, lanes, extent, s);
   V t0 = V{}, t1 = V{};

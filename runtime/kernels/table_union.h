@@ -86,6 +86,14 @@ enum TablePartKind : int32_t { kPartHalfSpace = 0, kPartCylinder = 1, kPartCone 
 template <class T> struct TableAxis {
   T b[3], sinA;
   int32_t kind; // TablePartKind
+  int32_t map;  // the part's leaf's frame in TableUnion::maps; -1: the world
+};
+
+// A mixed table child's frame (a leaf with its transform kept, such as a
+// scaled ball): leafFromWorld, as the interpreter rounds it; its parts are
+// in that frame, t stays the world line's parameter.
+template <class T> struct TableMap {
+  T m[3][4];
 };
 
 template <class T> struct TableUnion {
@@ -97,7 +105,19 @@ template <class T> struct TableUnion {
   int32_t kind, nodeCount, itemCount, depth;
   int32_t firstPart, partCount;
   const TableAxis<T> *axes; // kTableMixed: one per part; else null
+  const TableMap<T> *maps;  // kTableMixed: the frames TableAxis::map names
 };
+
+namespace detail {
+// The line o + t d in a mapped child's frame, as the interpreter's leafSpan
+// maps it.
+template <class T> inline void mapLine(const TableMap<T> &f, const T o[3], const T d[3], T lo[3], T ld[3]) {
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = f.m[i][0] * o[0] + f.m[i][1] * o[1] + f.m[i][2] * o[2] + f.m[i][3];
+    ld[i] = f.m[i][0] * d[0] + f.m[i][1] * d[1] + f.m[i][2] * d[2];
+  }
+}
+} // namespace detail
 
 template <class T> struct TableEntry {
   int32_t node; // >= 0: a BVH node; < 0: item -node - 1, put aside
@@ -161,10 +181,16 @@ template <class T>
 // part then half-spaces, by its first part's kind), as the interpreter's
 // leafSpan forms it; false when the line misses it.
 template <class T>
-[[gnu::always_inline]] inline bool mixedSpan(const TableUnion<T> &u, const TablePoly &item, const T o[3],
-                                             const T d[3], T extent, Span<T> &s) {
+[[gnu::always_inline]] inline bool mixedSpan(const TableUnion<T> &u, const TablePoly &item, const T *o,
+                                             const T *d, T extent, Span<T> &s) {
   const TablePart<T> &c = u.parts[item.part];
   const TableAxis<T> &x = u.axes[item.part];
+  T lo[3], ld[3];
+  if (x.map >= 0) { // into the child's frame
+    mapLine(u.maps[x.map], o, d, lo, ld);
+    o = lo;
+    d = ld;
+  }
   if (x.kind == kPartHalfSpace)
     return polySpan(u, item, o, d, extent, s);
   T t0, t1;
@@ -477,8 +503,13 @@ T windowedFirst(WindowedEval<T> eval, const T o[3], const T d[3], Span<T> *spans
 
 // The outward unit normal of table part `k` (relative to firstPart) at x,
 // not yet flipped; returns its leaf id.
-template <class T> int32_t tableNormal(const TableUnion<T> &u, int32_t k, const T x[3], T n[3]) {
+template <class T> int32_t tableNormal(const TableUnion<T> &u, int32_t k, const T xWorld[3], T n[3]) {
   const TablePart<T> &p = u.parts[k];
+  const TableMap<T> *map = u.kind == kTableMixed && u.axes[k].map >= 0 ? &u.maps[u.axes[k].map] : nullptr;
+  T x[3] = {xWorld[0], xWorld[1], xWorld[2]};
+  if (map) // the point in the child's frame
+    for (int i = 0; i < 3; ++i)
+      x[i] = map->m[i][0] * xWorld[0] + map->m[i][1] * xWorld[1] + map->m[i][2] * xWorld[2] + map->m[i][3];
   const int32_t kind = u.kind == kTableMixed ? u.axes[k].kind : u.kind == kTableSpheres ? kPartSphere : kPartHalfSpace;
   if (kind == kPartSphere) {
     sphereNormal(x, p.a[0], p.a[1], p.a[2], n);
@@ -490,6 +521,14 @@ template <class T> int32_t tableNormal(const TableUnion<T> &u, int32_t k, const 
     coneNormal(x, p.a[0], p.a[1], p.a[2], a.b[0], a.b[1], a.b[2], p.s, a.sinA, n);
   } else {
     halfSpaceNormal(p.a[0], p.a[1], p.a[2], n);
+  }
+  if (map) { // back by the transposed linear part, as the interpreter does
+    T w[3];
+    for (int j = 0; j < 3; ++j)
+      w[j] = map->m[0][j] * n[0] + map->m[1][j] * n[1] + map->m[2][j] * n[2];
+    const T len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    for (int j = 0; j < 3; ++j)
+      n[j] = w[j] / len;
   }
   return p.leaf;
 }

@@ -483,8 +483,8 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
           "[jit]") {
   // Balls in a block (nesting, overlapping, apart), the same union of
   // turned boxes (a table in the boxes' frame), and of turned cylinders and
-  // frusta among balls, turned boxes and boxes (a mixed table; the boxes'
-  // slabs on unit axes): each packet mixes lines that
+  // frusta among balls, ellipsoids, turned boxes and boxes (a mixed table):
+  // each packet mixes lines that
   // meet many children, lines from inside them (crossings that move past
   // what was put aside), lines that miss, and lines with zero direction
   // components (left to the scalar walk).
@@ -502,7 +502,9 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
       const double r = rad(rng);
       const Affine at = ir::compose(translation(c[0], c[1], c[2]), ir::compose(rotationZ(97 * i), rotationX(31 * i)));
       kids.push_back(framed   ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
-                     : rounds ? (i % 5 == 4   ? b.sphere(c, r)
+                     : rounds ? (i % 10 == 9  ? b.mapped(i % 20 == 9 ? b.sphere({0, 0, 0}, r) : b.cylinder({0, 0, -r}, 2 * r, r / 2),
+                                                      ir::compose(at, scaling(1, 0.5, 1.5)))
+                                 : i % 5 == 4 ? b.sphere(c, r)
                                  : i % 5 == 3 ? b.folded(b.box({-r, -r, -r}, {r, r, r}), at)
                                  : i % 10 == 2 ? b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + r, c[2] + 2 * r})
                                  : i % 10 == 7 ? b.folded(b.box({-c[0] - r, c[1] - r, c[2] - r}, {-c[0] + r, c[1] + 2 * r, c[2] + r}),

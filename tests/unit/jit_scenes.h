@@ -192,7 +192,7 @@ inline std::vector<ir::Scene> jitTestScenes() {
   {
     // A mixed table at the root: turned cylinders and frusta (a cone's
     // nappe between two planes) that overlap, nest, and meet end to end,
-    // among balls and boxes.
+    // among balls, boxes, and leaves in frames of their own.
     SceneBuilder b;
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> pos(-1.2, 1.2), rad(0.05, 0.25), turn(0, 180);
@@ -216,8 +216,14 @@ inline std::vector<ir::Scene> jitTestScenes() {
       const ir::Vec3 at{pos(rng), pos(rng), pos(rng)};
       rods.push_back(i % 2 ? b.sphere(at, r) : turned(b.box({-r, -r, -r / 2}, {r, r, r / 2}), at));
     }
+    for (int i = 0; i < 12; ++i) { // and leaves with their transforms kept: ellipsoids, an elliptic rod
+      const double r = rad(rng);
+      const Affine m = ir::compose(translation(pos(rng), pos(rng), pos(rng)),
+                                   ir::compose(rotationZ(turn(rng)), scaling(1, 0.4 + 0.1 * (i % 5), 1.6)));
+      rods.push_back(b.mapped(i % 3 ? b.sphere({0, 0, 0}, r) : b.cylinder({0, 0, -r}, 2 * r, r / 2), m));
+    }
     b.unite(rods);
-    ir::Scene table = b.finish(-1, "126 cylinders and frusta, 15 balls, 15 boxes (a mixed table at the root)");
+    ir::Scene table = b.finish(-1, "126 cylinders and frusta, 15 balls, 15 boxes, 12 mapped (a mixed table at the root)");
     ir::buildBvhs(table);
     scenes.push_back(std::move(table));
   }

@@ -29,7 +29,7 @@ TEMPLATE_TEST_CASE("kernels: a table walk whose buffers grow gives the spans of 
   const jit::TableData<T> data = jit::buildTable<T>(scene, scene.root);
   const kernels::TableUnion<T> u{data.nodes.data(), data.spheres.data(), data.parts.data(), nullptr, data.box,
                                  data.kind, int32_t(data.nodes.size()), int32_t(data.spheres.size()),
-                                 data.depth, data.firstPart, int32_t(data.parts.size()), nullptr};
+                                 data.depth, data.firstPart, int32_t(data.parts.size()), nullptr, nullptr};
   const T extent = static_cast<T>(scene.extent);
   std::vector<unsigned char> full(data.scratchBytes()), first(kernels::tableFirstScratchBytes<T>(data.depth));
   std::vector<kernels::Span<T>> out(data.spheres.size());
