@@ -312,10 +312,10 @@ packetCylinder(const typename PacketLines<T, W>::V o[3], const typename PacketLi
 }
 
 // detail::mixedSpan() for every lane's line at once (a mapped child's lane
-// by lane): a child of half-spaces
-// as packetPoly() forms it; else its ball by packetBall(), its cylinder by
-// packetCylinder() or a cone's nappe lane by lane (coneInterval), then its
-// half-spaces as packetPoly() adds them; the lanes of `lanes` that meet it.
+// by lane): a child of half-spaces as packetPoly() forms it; else its ball
+// by packetBall(), its cylinder by packetCylinder() or a cone's nappe lane
+// by lane (coneInterval), then its half-spaces as packetPoly() adds them;
+// the lanes of `lanes` that meet it.
 template <class T, int W>
 [[gnu::always_inline]] inline uint32_t packetMixed(const TableUnion<T> &u, const TablePoly &item, const T o[W][3],
                                                    const T d[W][3], const typename PacketLines<T, W>::V wo[3],

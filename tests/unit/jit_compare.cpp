@@ -497,10 +497,13 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
     std::vector<int> kids;
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> pos(-1, 1), rad(0.05, 0.3);
+    std::vector<std::pair<ir::Vec3, ir::Vec3>> mappedRods; // centre and axis
     for (int i = 0; i < 300; ++i) {
       const ir::Vec3 c{pos(rng), pos(rng), pos(rng)};
       const double r = rad(rng);
       const Affine at = ir::compose(translation(c[0], c[1], c[2]), ir::compose(rotationZ(97 * i), rotationX(31 * i)));
+      if (rounds && i % 20 == 19)
+        mappedRods.push_back({c, ir::normalized(ir::applyVector(ir::compose(at, scaling(1, 0.5, 1.5)), {0, 0, 1}))});
       kids.push_back(framed   ? b.folded(b.box({c[0] - r, c[1] - r, c[2] - r}, {c[0] + r, c[1] + 2 * r, c[2] + r}), turn)
                      : rounds ? (i % 10 == 9  ? b.mapped(i % 20 == 9 ? b.sphere({0, 0, 0}, r) : b.cylinder({0, 0, -r}, 2 * r, r / 2),
                                                       ir::compose(at, scaling(1, 0.5, 1.5)))
@@ -569,6 +572,17 @@ TEST_CASE("jit: packets through a table union at the root walk it once for all l
         rays.push_back(r);
       }
     }
+    // Packets along the mapped rods' axes, so that lanes enter and leave
+    // them through their caps (each lane's own entry and exit parts).
+    for (const auto &[c, axis] : mappedRods)
+      for (int l = 0; l < V; ++l) {
+        TestRay r;
+        for (int k = 0; k < 3; ++k) {
+          r.o[k] = c[k] + 2 * axis[k] + 2e-3 * unit(rng);
+          r.d[k] = -axis[k] + 1e-3 * unit(rng);
+        }
+        rays.push_back(r);
+      }
     // (Incoherent packets too.)
     for (const TestRay &r : randomRays(V * 8, 41 + kind, 3))
       rays.push_back(r);
